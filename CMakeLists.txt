@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.22)
+project(sonarmap VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+option(SONARMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SONARMAP_BUILD_BENCH "Build the Google Benchmark programs under bench/" ON)
+option(SONARMAP_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+if(SONARMAP_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                        -fno-sanitize-recover=undefined)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(SonarmapTargets)
+
+# Order matters: TBB's own config first, so later finders reuse its targets.
+find_package(TBB CONFIG REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(embree 3 CONFIG REQUIRED)
+find_package(yaml-cpp CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(sim)
+add_subdirectory(engine)
+
+if(SONARMAP_BUILD_BENCH)
+    find_package(benchmark CONFIG REQUIRED)
+    add_subdirectory(bench)
+endif()
+
+if(SONARMAP_BUILD_TESTS)
+    enable_testing()
+    find_package(GTest CONFIG REQUIRED)
+    include(GoogleTest)
+    add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+# io library: filled in by the io work

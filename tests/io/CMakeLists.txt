@@ -1,0 +1,1 @@
+# owned by the io work; see io/CMakeLists.txt
