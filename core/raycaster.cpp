@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cassert>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace sonarmap {
 namespace {
@@ -28,6 +30,8 @@ struct Raycaster::Impl {
     size_t triangles = 0;
     std::uint32_t next_id = 0;
     std::string last_error;
+    // Embree's copies of each geometry's buffers (owned by the scene), for point queries.
+    std::vector<std::pair<const float*, const unsigned*>> buffers;
 
     ~Impl() {
         if (scene != nullptr) rtcReleaseScene(scene);
@@ -79,6 +83,7 @@ Result<std::uint32_t> Raycaster::AddMesh(const TriangleMesh& mesh) {
         for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
     }
     rtcCommitGeometry(geometry);
+    impl_->buffers.emplace_back(vertices, indices);
     const std::uint32_t id = impl_->next_id++;
     rtcAttachGeometryByID(impl_->scene, geometry, id);
     rtcReleaseGeometry(geometry);
@@ -115,7 +120,71 @@ void FillHit(const Eigen::Vector3f& direction, float tfar, float ng_x, float ng_
     hit->primitive_id = prim_id;
 }
 
+// Closest point to p on triangle abc (Ericson, Real-Time Collision Detection, 5.1.5): find the
+// Voronoi region of p among the vertices, edges and face, then project.
+Eigen::Vector3f ClosestPointOnTriangle(const Eigen::Vector3f& p, const Eigen::Vector3f& a,
+                                       const Eigen::Vector3f& b, const Eigen::Vector3f& c) {
+    const Eigen::Vector3f ab = b - a, ac = c - a, ap = p - a;
+    const float d1 = ab.dot(ap), d2 = ac.dot(ap);
+    if (d1 <= 0.0f && d2 <= 0.0f) return a;
+    const Eigen::Vector3f bp = p - b;
+    const float d3 = ab.dot(bp), d4 = ac.dot(bp);
+    if (d3 >= 0.0f && d4 <= d3) return b;
+    const float vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) return a + d1 / (d1 - d3) * ab;
+    const Eigen::Vector3f cp = p - c;
+    const float d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (d6 >= 0.0f && d5 <= d6) return c;
+    const float vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) return a + d2 / (d2 - d6) * ac;
+    const float va = d3 * d6 - d5 * d4;
+    if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f) {
+        return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+    }
+    const float denom = 1.0f / (va + vb + vc);
+    return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+struct PointQueryState {
+    const std::vector<std::pair<const float*, const unsigned*>>* buffers;
+    Raycaster::Closest* closest;
+};
+
+bool ClosestPointCallback(RTCPointQueryFunctionArguments* args) {
+    auto* state = static_cast<PointQueryState*>(args->userPtr);
+    const auto& [vertices, indices] = (*state->buffers)[args->geomID];
+    const unsigned* tri = indices + 3 * static_cast<size_t>(args->primID);
+    const auto vertex = [&](unsigned i) {
+        return Eigen::Vector3f(vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]);
+    };
+    const Eigen::Vector3f p(args->query->x, args->query->y, args->query->z);
+    const Eigen::Vector3f q = ClosestPointOnTriangle(p, vertex(tri[0]), vertex(tri[1]),
+                                                     vertex(tri[2]));
+    const float d = (q - p).norm();
+    if (d >= args->query->radius) return false;
+    args->query->radius = d;  // shrink the search to what we already have
+    *state->closest = {d, q, args->geomID, args->primID};
+    return true;
+}
+
 }  // namespace
+
+Raycaster::Closest Raycaster::ClosestPoint(const Eigen::Vector3f& point,
+                                           float max_distance_m) const {
+    assert(impl_->committed && "Raycaster::ClosestPoint before Commit");
+    Closest closest;
+    RTCPointQuery query;
+    query.x = point.x();
+    query.y = point.y();
+    query.z = point.z();
+    query.radius = max_distance_m;
+    query.time = 0.0f;
+    RTCPointQueryContext context;
+    rtcInitPointQueryContext(&context);
+    PointQueryState state{&impl_->buffers, &closest};
+    rtcPointQuery(impl_->scene, &query, &context, ClosestPointCallback, &state);
+    return closest;
+}
 
 RayHit Raycaster::Cast(const Ray& ray) const {
     assert(impl_->committed && "Raycaster::Cast before Commit");

@@ -59,6 +59,16 @@ public:
     // The same on the calling thread only (for callers that parallelise themselves).
     void CastBatchSerial(const Ray* rays, size_t count, RayHit* hits) const;
 
+    // The closest surface point within `max_distance_m` of `point` (a BVH point query).
+    struct Closest {
+        float distance_m = std::numeric_limits<float>::infinity();
+        Eigen::Vector3f point = Eigen::Vector3f::Zero();
+        std::uint32_t geometry_id = RayHit::kNoGeometry;
+        std::uint32_t primitive_id = RayHit::kNoGeometry;
+        bool found() const { return geometry_id != RayHit::kNoGeometry; }
+    };
+    Closest ClosestPoint(const Eigen::Vector3f& point, float max_distance_m) const;
+
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;

@@ -164,5 +164,29 @@ TEST(RaycasterTest, RefusesBadMeshesAndLateAdds) {
     EXPECT_FALSE(raycaster.AddMesh(Plane(1.0f, 1.0f)).ok());
 }
 
+TEST(RaycasterTest, ClosestPointFindsTheNearestSurface) {
+    Raycaster raycaster;
+    ASSERT_TRUE(raycaster.AddMesh(Plane(-2.0f, 10.0f)).ok());
+    ASSERT_TRUE(raycaster.AddMesh(Sphere({4, 0, 0}, 1.0f, 32, 64)).ok());
+    ASSERT_TRUE(raycaster.Commit().ok());
+    // Above the plane, far from the ball: the foot of the perpendicular.
+    const auto above = raycaster.ClosestPoint({-3.0f, 1.0f, 0.5f}, 10.0f);
+    ASSERT_TRUE(above.found());
+    EXPECT_EQ(above.geometry_id, 0u);
+    EXPECT_NEAR(above.distance_m, 2.5f, 1e-5f);
+    EXPECT_NEAR((above.point - Eigen::Vector3f(-3.0f, 1.0f, -2.0f)).norm(), 0.0f, 1e-5f);
+    // Near the ball: 0.5 m outside it (within the tessellation's sagitta).
+    const auto near_ball = raycaster.ClosestPoint({5.5f, 0.0f, 0.0f}, 10.0f);
+    ASSERT_TRUE(near_ball.found());
+    EXPECT_EQ(near_ball.geometry_id, 1u);
+    EXPECT_NEAR(near_ball.distance_m, 0.5f, 0.01f);
+    // Beyond the search radius: nothing.
+    EXPECT_FALSE(raycaster.ClosestPoint({-3.0f, 1.0f, 0.5f}, 1.0f).found());
+    // Beyond the plane's edge, the closest point is on the edge.
+    const auto edge = raycaster.ClosestPoint({13.0f, 0.0f, -2.0f}, 10.0f);
+    ASSERT_TRUE(edge.found());
+    EXPECT_NEAR(edge.distance_m, 3.0f, 1e-4f);
+}
+
 }  // namespace
 }  // namespace sonarmap
