@@ -27,5 +27,6 @@ function(sonarmap_test name)
         SONARMAP_SOURCE_DIR="${SONARMAP_ROOT_DIR}"
         SONARMAP_SHARED_DIR="${SONARMAP_ROOT_DIR}/../shared")
     sonarmap_warnings(${name})
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 300)
 endfunction()

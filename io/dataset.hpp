@@ -1,0 +1,120 @@
+// The dataset folder (docs/dataset.md): dataset.yaml, scans/index.csv, scans/NNNNNN.png|ply and
+// the optional prior odometry, depth, ground truth, ground-truth mesh and labels.
+// Dataset reads and validates one; DatasetWriter writes one, dataset.yaml last.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scan.hpp"
+#include "core/sensor_model.hpp"
+#include "core/status.hpp"
+#include "core/trajectory.hpp"
+#include "core/triangle_mesh.hpp"
+
+namespace sonarmap::io {
+
+struct PriorOdometryInfo {
+    std::string file = "prior_odometry.tum";  // T_odom_camera (TUM), relative to the dataset
+    Eigen::Isometry3d T_sonar_camera = Eigen::Isometry3d::Identity();  // camera -> sonar
+};
+
+struct DepthInfo {
+    std::string file = "depth.csv";  // timestamp_s,depth_m (depth positive down)
+    double z_surface_m = 0.0;        // z_world = z_surface_m - depth_m
+};
+
+struct DatasetInfo {
+    int version = 1;
+    SensorModel sensor;
+    std::string scans_index = "scans/index.csv";
+    std::optional<PriorOdometryInfo> prior_odometry;
+    std::optional<DepthInfo> depth;
+    std::optional<std::string> groundtruth;       // e.g. "groundtruth.tum" (T_world_sonar)
+    std::optional<std::string> groundtruth_mesh;  // e.g. "groundtruth_mesh.ply"
+    std::optional<std::string> labels;            // folder, e.g. "labels"
+    std::map<std::string, std::string> metadata;  // free-form (scene, seed, generator)
+};
+
+struct ScanEntry {
+    int index = 0;
+    double stamp_s = 0.0;
+    std::string file;  // relative to the dataset directory
+};
+
+struct DepthSample {
+    double stamp_s = 0.0;
+    double depth_m = 0.0;  // positive down
+};
+
+class Dataset {
+  public:
+    // Parses and validates dataset.yaml and the scan index (indices 0..N-1 in order, stamps
+    // strictly increasing, every scan file exists). Optional files are only checked to exist.
+    [[nodiscard]] static Result<Dataset> Open(const std::string& directory);
+
+    const DatasetInfo& info() const { return info_; }
+    const std::string& directory() const { return directory_; }
+    size_t ScanCount() const { return scans_.size(); }
+    const std::vector<ScanEntry>& scans() const { return scans_; }
+
+    // Scan i: a .png gives the range image (sensor width x height), a .ply the points (and the
+    // "intensity" attribute). Errors name the scan index and the file.
+    [[nodiscard]] Result<Scan> LoadScan(size_t i) const;
+    // labels/<scan base name>.png (8-bit, sensor size). NotFound when the dataset has none.
+    [[nodiscard]] Result<ByteImage> LoadLabels(size_t i) const;
+    // T_odom_camera of the prior; NotFound when the dataset has none.
+    [[nodiscard]] Result<Trajectory> LoadPriorOdometry() const;
+    // Depth samples, increasing stamps, finite values; NotFound when absent.
+    [[nodiscard]] Result<std::vector<DepthSample>> LoadDepth() const;
+    // T_world_sonar; NotFound when absent.
+    [[nodiscard]] Result<Trajectory> LoadGroundTruth() const;
+    [[nodiscard]] Result<TriangleMesh> LoadGroundTruthMesh() const;
+
+    // `relative` resolved against the dataset directory.
+    std::string PathOf(const std::string& relative) const;
+
+  private:
+    std::string directory_;
+    DatasetInfo info_;
+    std::vector<ScanEntry> scans_;
+};
+
+class DatasetWriter {
+  public:
+    // Creates `directory` (scans/ and labels/ when first needed). An existing dataset there is
+    // replaced: its dataset.yaml is removed first, then its scans, labels and optional files.
+    [[nodiscard]] static Result<DatasetWriter> Create(const std::string& directory,
+                                                      const SensorModel& sensor);
+
+    // Writes scans/NNNNNN.png (NNNNNN = ScanCount() so far), or scans/NNNNNN.ply when the scan
+    // has points and no range image; `labels` (borrowed, may be null) to labels/NNNNNN.png.
+    // Stamps must strictly increase; the range image and labels must have the sensor size.
+    [[nodiscard]] Status AddScan(const Scan& scan, const ByteImage* labels = nullptr);
+    void SetPriorOdometry(const Trajectory& T_odom_camera, const Eigen::Isometry3d& T_sonar_camera);
+    void SetDepth(const std::vector<DepthSample>& samples, double z_surface_m);
+    void SetGroundTruth(const Trajectory& T_world_sonar);
+    void SetGroundTruthMesh(const TriangleMesh& mesh);
+    void SetMetadata(const std::string& key, const std::string& value);
+    // Writes the optional files, scans/index.csv, then dataset.yaml last.
+    [[nodiscard]] Status Finish();
+
+    size_t ScanCount() const { return scans_.size(); }
+    const std::string& directory() const { return directory_; }
+
+  private:
+    std::string PathOf(const std::string& relative) const;
+
+    std::string directory_;
+    DatasetInfo info_;
+    std::vector<ScanEntry> scans_;
+    std::optional<Trajectory> prior_odometry_;
+    std::optional<std::vector<DepthSample>> depth_;
+    std::optional<Trajectory> groundtruth_;
+    std::optional<TriangleMesh> groundtruth_mesh_;
+};
+
+}  // namespace sonarmap::io
