@@ -66,12 +66,12 @@ Result<std::uint32_t> Raycaster::AddMesh(const TriangleMesh& mesh) {
     if (mesh.triangles.empty()) return InvalidArgument("mesh for the raycaster has no triangles");
 
     RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-        mesh.vertices.size()));
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-        mesh.triangles.size()));
+    auto* vertices = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                3 * sizeof(float), mesh.vertices.size()));
+    auto* indices = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                3 * sizeof(unsigned), mesh.triangles.size()));
     if (vertices == nullptr || indices == nullptr) {
         rtcReleaseGeometry(geometry);
         return Status(ErrorCode::kInternal, "Embree buffers: " + impl_->last_error);
@@ -80,7 +80,8 @@ Result<std::uint32_t> Raycaster::AddMesh(const TriangleMesh& mesh) {
         std::copy_n(mesh.vertices[i].data(), 3, vertices + 3 * i);
     }
     for (size_t i = 0; i < mesh.triangles.size(); ++i) {
-        for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
+        for (int k = 0; k < 3; ++k)
+            indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
     }
     rtcCommitGeometry(geometry);
     impl_->buffers.emplace_back(vertices, indices);
@@ -158,8 +159,8 @@ bool ClosestPointCallback(RTCPointQueryFunctionArguments* args) {
         return Eigen::Vector3f(vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]);
     };
     const Eigen::Vector3f p(args->query->x, args->query->y, args->query->z);
-    const Eigen::Vector3f q = ClosestPointOnTriangle(p, vertex(tri[0]), vertex(tri[1]),
-                                                     vertex(tri[2]));
+    const Eigen::Vector3f q =
+        ClosestPointOnTriangle(p, vertex(tri[0]), vertex(tri[1]), vertex(tri[2]));
     const float d = (q - p).norm();
     if (d >= args->query->radius) return false;
     args->query->radius = d;  // shrink the search to what we already have
@@ -252,12 +253,13 @@ void Raycaster::CastBatch(const Ray* rays, size_t count, RayHit* hits) const {
     // Grains of 64 packets keep scheduling overhead small against ~1 us per packet.
     constexpr size_t kGrain = 64 * kPacket;
     const size_t chunks = (count + kGrain - 1) / kGrain;
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, chunks), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t c = r.begin(); c != r.end(); ++c) {
-            const size_t begin = c * kGrain;
-            CastBatchSerial(rays + begin, std::min(kGrain, count - begin), hits + begin);
-        }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, chunks), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t c = r.begin(); c != r.end(); ++c) {
+                const size_t begin = c * kGrain;
+                CastBatchSerial(rays + begin, std::min(kGrain, count - begin), hits + begin);
+            }
+        });
 }
 
 }  // namespace sonarmap

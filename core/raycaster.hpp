@@ -28,14 +28,14 @@ struct RayHit {
     float range_m = std::numeric_limits<float>::infinity();  // distance along the ray
     Eigen::Vector3f normal = Eigen::Vector3f::Zero();  // unit geometric normal, facing the ray
     bool back_face = false;  // the ray hit the side opposite the triangle's winding normal
-    std::uint32_t geometry_id = kNoGeometry;  // which AddMesh() call the triangle came from
-    std::uint32_t primitive_id = kNoGeometry; // triangle index within that mesh
+    std::uint32_t geometry_id = kNoGeometry;   // which AddMesh() call the triangle came from
+    std::uint32_t primitive_id = kNoGeometry;  // triangle index within that mesh
 
     bool hit() const { return geometry_id != kNoGeometry; }
 };
 
 class Raycaster {
-public:
+  public:
     Raycaster();
     ~Raycaster();
     Raycaster(Raycaster&&) noexcept;
@@ -69,7 +69,7 @@ public:
     };
     Closest ClosestPoint(const Eigen::Vector3f& point, float max_distance_m) const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

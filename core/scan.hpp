@@ -40,12 +40,12 @@ struct ByteImage {
 };
 
 struct Scan {
-    int index = 0;          // position in its dataset (0-based)
-    double stamp_s = 0.0;   // time of the ping, seconds
-    RangeImage range;       // empty for unstructured sensors
-    std::optional<ByteImage> strength;        // echo strength, same size as `range`
-    std::vector<Eigen::Vector3f> points;      // p_sonar, for unstructured sensors
-    std::vector<float> intensity;             // optional, one per entry of `points`
+    int index = 0;                        // position in its dataset (0-based)
+    double stamp_s = 0.0;                 // time of the ping, seconds
+    RangeImage range;                     // empty for unstructured sensors
+    std::optional<ByteImage> strength;    // echo strength, same size as `range`
+    std::vector<Eigen::Vector3f> points;  // p_sonar, for unstructured sensors
+    std::vector<float> intensity;         // optional, one per entry of `points`
 };
 
 // The returns of a range image as points in the sonar frame (no-return pixels dropped).

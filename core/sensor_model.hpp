@@ -15,17 +15,17 @@
 namespace sonarmap {
 
 struct SensorModel {
-    int width = 256;                           // pixels per row (yaw direction)
-    int height = 64;                           // rows (pitch direction)
-    double fov_horizontal_deg = 90.0;          // full horizontal field of view
-    double fov_vertical_deg = 40.0;            // full vertical field of view
-    double beam_width_horizontal_deg = 0.6;    // -3 dB two-way beam width across yaw
-    double beam_width_vertical_deg = 2.4;      // -3 dB two-way beam width across pitch
-    double range_min_m = 0.3;                  // echoes closer than this are not reported
-    double range_max_m = 15.0;                 // echoes farther than this are not reported
-    double range_scale_m = 50.0 / 65536.0;     // metres per raw range unit (recordings, PNGs)
-    double rate_hz = 5.0;                      // scans per second
-    double frequency_hz = 1.2e6;               // carrier frequency
+    int width = 256;                         // pixels per row (yaw direction)
+    int height = 64;                         // rows (pitch direction)
+    double fov_horizontal_deg = 90.0;        // full horizontal field of view
+    double fov_vertical_deg = 40.0;          // full vertical field of view
+    double beam_width_horizontal_deg = 0.6;  // -3 dB two-way beam width across yaw
+    double beam_width_vertical_deg = 2.4;    // -3 dB two-way beam width across pitch
+    double range_min_m = 0.3;                // echoes closer than this are not reported
+    double range_max_m = 15.0;               // echoes farther than this are not reported
+    double range_scale_m = 50.0 / 65536.0;   // metres per raw range unit (recordings, PNGs)
+    double rate_hz = 5.0;                    // scans per second
+    double frequency_hz = 1.2e6;             // carrier frequency
 
     // 256 x 64 pixels, 90 x 40 deg, 1.2 MHz, 5 Hz: the mode the field work used.
     static SensorModel Sonar3D15Navigation();

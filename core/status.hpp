@@ -23,7 +23,7 @@ enum class ErrorCode {
 [[nodiscard]] const char* ErrorCodeName(ErrorCode code);
 
 class [[nodiscard]] Status {
-public:
+  public:
     Status() = default;  // ok
     Status(ErrorCode code, std::string message) : code_(code), message_(std::move(message)) {}
 
@@ -35,7 +35,7 @@ public:
     // "parse error: scans/index.csv:4: timestamp 2.0 is not after 2.2".
     std::string ToString() const;
 
-private:
+  private:
     ErrorCode code_ = ErrorCode::kOk;
     std::string message_;
 };
@@ -55,8 +55,8 @@ inline Status OutOfRange(std::string message) {
 // A value of type T, or the Status that says why there is none.
 template <typename T>
 class [[nodiscard]] Result {
-public:
-    Result(T value) : data_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  public:
+    Result(T value) : data_(std::move(value)) {}        // NOLINT(google-explicit-constructor)
     Result(Status status) : data_(std::move(status)) {  // NOLINT(google-explicit-constructor)
         assert(!std::get<Status>(data_).ok() && "a Result holding no value needs an error");
     }
@@ -83,15 +83,15 @@ public:
     const T* operator->() const { return &value(); }
     T* operator->() { return &value(); }
 
-private:
+  private:
     std::variant<T, Status> data_;
 };
 
 }  // namespace sonarmap
 
 // Returns the Status of `expr` from the enclosing function when it is an error.
-#define SONARMAP_RETURN_IF_ERROR(expr)              \
-    do {                                            \
-        ::sonarmap::Status sonarmap_status_ = (expr); \
+#define SONARMAP_RETURN_IF_ERROR(expr)                       \
+    do {                                                     \
+        ::sonarmap::Status sonarmap_status_ = (expr);        \
         if (!sonarmap_status_.ok()) return sonarmap_status_; \
     } while (false)

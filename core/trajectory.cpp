@@ -43,9 +43,9 @@ Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& a, const Eigen::Isome
 
 std::optional<Eigen::Isometry3d> Trajectory::Interpolate(double stamp_s, double max_gap_s) const {
     if (poses_.empty() || !(stamp_s >= StartS()) || !(stamp_s <= EndS())) return std::nullopt;
-    const auto upper = std::lower_bound(
-        poses_.begin(), poses_.end(), stamp_s,
-        [](const StampedPose& p, double t) { return p.stamp_s < t; });
+    const auto upper =
+        std::lower_bound(poses_.begin(), poses_.end(), stamp_s,
+                         [](const StampedPose& p, double t) { return p.stamp_s < t; });
     if (upper->stamp_s == stamp_s) return upper->pose;
     const auto lower = upper - 1;
     const double span = upper->stamp_s - lower->stamp_s;
@@ -55,9 +55,9 @@ std::optional<Eigen::Isometry3d> Trajectory::Interpolate(double stamp_s, double 
 
 std::optional<Eigen::Isometry3d> Trajectory::Nearest(double stamp_s, double max_offset_s) const {
     if (poses_.empty() || !std::isfinite(stamp_s)) return std::nullopt;
-    const auto upper = std::lower_bound(
-        poses_.begin(), poses_.end(), stamp_s,
-        [](const StampedPose& p, double t) { return p.stamp_s < t; });
+    const auto upper =
+        std::lower_bound(poses_.begin(), poses_.end(), stamp_s,
+                         [](const StampedPose& p, double t) { return p.stamp_s < t; });
     const StampedPose* best = nullptr;
     if (upper != poses_.end()) best = &*upper;
     if (upper != poses_.begin()) {

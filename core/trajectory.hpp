@@ -18,7 +18,7 @@ struct StampedPose {
 };
 
 class Trajectory {
-public:
+  public:
     Trajectory() = default;
 
     // Appends a pose; its stamp must be after the last one and the pose finite with an
@@ -44,13 +44,12 @@ public:
     // Length of the path through the sample positions, metres.
     double PathLengthM() const;
 
-private:
+  private:
     std::vector<StampedPose> poses_;
 };
 
 // Interpolates between two poses: t = 0 gives a, t = 1 gives b.
-Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
-                                  double t);
+Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t);
 
 // Whether a pose is finite with a proper rotation (|R^T R - I| and |det R - 1| below 1e-6).
 bool IsValidPose(const Eigen::Isometry3d& pose);

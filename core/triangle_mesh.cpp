@@ -55,9 +55,8 @@ double TriangleMesh::SurfaceAreaM2() const {
     double area = 0.0;
     for (const Eigen::Vector3i& t : triangles) {
         const Eigen::Vector3d a = vertices[t[0]].cast<double>();
-        area += 0.5 * (vertices[t[1]].cast<double>() - a)
-                          .cross(vertices[t[2]].cast<double>() - a)
-                          .norm();
+        area += 0.5 *
+                (vertices[t[1]].cast<double>() - a).cross(vertices[t[2]].cast<double>() - a).norm();
     }
     return area;
 }
@@ -74,7 +73,8 @@ bool TriangleMesh::IsValid(std::string* why) const {
             problem << "triangle " << i << " refers to a vertex outside [0, " << n << ")";
         }
     }
-    if (problem.tellp() == 0 && !vertex_normals.empty() && vertex_normals.size() != vertices.size()) {
+    if (problem.tellp() == 0 && !vertex_normals.empty() &&
+        vertex_normals.size() != vertices.size()) {
         problem << vertex_normals.size() << " normals for " << n << " vertices";
     }
     if (problem.tellp() == 0 && !triangle_labels.empty() &&

@@ -13,9 +13,9 @@ namespace sonarmap {
 
 struct TriangleMesh {
     std::vector<Eigen::Vector3f> vertices;
-    std::vector<Eigen::Vector3i> triangles;         // vertex indices, counter-clockwise
-    std::vector<Eigen::Vector3f> vertex_normals;    // empty, or one per vertex
-    std::vector<int> triangle_labels;               // empty, or one per triangle (material id)
+    std::vector<Eigen::Vector3i> triangles;       // vertex indices, counter-clockwise
+    std::vector<Eigen::Vector3f> vertex_normals;  // empty, or one per vertex
+    std::vector<int> triangle_labels;             // empty, or one per triangle (material id)
     std::map<std::string, std::vector<float>> vertex_attributes;  // each one per vertex
 
     bool empty() const { return triangles.empty(); }

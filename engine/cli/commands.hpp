@@ -14,8 +14,8 @@ using CommandList = std::vector<std::pair<CLI::App*, Command>>;
 
 // Exit codes shared by all subcommands.
 constexpr int kExitOk = 0;
-constexpr int kExitBadInput = 1;   // the input or an option was unusable: one line says why
-constexpr int kExitInternal = 3;   // a bug
+constexpr int kExitBadInput = 1;  // the input or an option was unusable: one line says why
+constexpr int kExitInternal = 3;  // a bug
 
 void AddSimulateCommand(CLI::App& app, CommandList* commands);
 

@@ -25,8 +25,8 @@ void Progress::Update(size_t done, size_t total) {
     const double rate = elapsed > 0.0 ? done / elapsed : 0.0;
     const double left = rate > 0.0 ? (total - done) / rate : 0.0;
     const int percent = total > 0 ? static_cast<int>(100.0 * done / total) : 100;
-    std::fprintf(stderr, "\r\033[K%zu/%zu %s (%d%%)  %.1f %s/s  %.0f s elapsed, %.0f s left",
-                 done, total, what_.c_str(), percent, rate, what_.c_str(), elapsed, left);
+    std::fprintf(stderr, "\r\033[K%zu/%zu %s (%d%%)  %.1f %s/s  %.0f s elapsed, %.0f s left", done,
+                 total, what_.c_str(), percent, rate, what_.c_str(), elapsed, left);
     std::fflush(stderr);
     drawn_ = true;
 }

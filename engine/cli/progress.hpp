@@ -9,7 +9,7 @@
 namespace sonarmap::cli {
 
 class Progress {
-public:
+  public:
     // `what` names the items ("scans"); `enabled` false silences it regardless of the terminal.
     Progress(std::string what, bool enabled);
     ~Progress();
@@ -21,7 +21,7 @@ public:
 
     bool active() const { return active_; }
 
-private:
+  private:
     std::string what_;
     bool active_;
     bool drawn_ = false;

@@ -1,7 +1,6 @@
 // sonarmap simulate --scene NAME --seed N --out DIR [--duration-s S] [--length-m L] [--quiet]
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "engine/cli/commands.hpp"
@@ -42,8 +41,9 @@ nlohmann::json SummaryJson(const sim::SimulateSummary& s) {
 
 int RunSimulate(const SimulateArgs& args) {
     Progress progress("scans", ProgressWanted(args.quiet));
-    const Result<sim::SimulateSummary> summary = sim::Simulate(
-        args.options, args.out_dir, [&](size_t done, size_t total) { progress.Update(done, total); });
+    const Result<sim::SimulateSummary> summary =
+        sim::Simulate(args.options, args.out_dir,
+                      [&](size_t done, size_t total) { progress.Update(done, total); });
     progress.Finish();
     if (!summary.ok()) {
         std::fprintf(stderr, "sonarmap simulate: %s\n", summary.status().ToString().c_str());

@@ -16,9 +16,9 @@ TriangleMesh Sphere(const Eigen::Vector3f& c, float r, int rings, int segments) 
         const double theta = M_PI * i / rings;
         for (int j = 0; j < segments; ++j) {
             const double phi = 2.0 * M_PI * j / segments;
-            mesh.vertices.push_back(
-                c + r * Eigen::Vector3f(std::sin(theta) * std::cos(phi),
-                                        std::sin(theta) * std::sin(phi), std::cos(theta)));
+            mesh.vertices.push_back(c + r * Eigen::Vector3f(std::sin(theta) * std::cos(phi),
+                                                            std::sin(theta) * std::sin(phi),
+                                                            std::cos(theta)));
         }
     }
     for (int i = 0; i < rings; ++i) {
@@ -36,8 +36,8 @@ TriangleMesh Sphere(const Eigen::Vector3f& c, float r, int rings, int segments) 
 // The plane z = height over [-size, size]^2, normal +z.
 TriangleMesh Plane(float height, float size) {
     TriangleMesh mesh;
-    mesh.vertices = {{-size, -size, height}, {size, -size, height}, {size, size, height},
-                     {-size, size, height}};
+    mesh.vertices = {
+        {-size, -size, height}, {size, -size, height}, {size, size, height}, {-size, size, height}};
     mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
     return mesh;
 }

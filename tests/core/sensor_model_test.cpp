@@ -72,9 +72,9 @@ TEST(SensorModelTest, PointToPixelInvertsPixelToPoint) {
         }
     }
     double x, y;
-    EXPECT_FALSE(model.PointToPixel({-1.0, 0.0, 0.0}, &x, &y));   // behind
-    EXPECT_FALSE(model.PointToPixel({1.0, 2.0, 0.0}, &x, &y));    // 63 deg right
-    EXPECT_FALSE(model.PointToPixel({1.0, 0.0, -0.5}, &x, &y));   // 27 deg up
+    EXPECT_FALSE(model.PointToPixel({-1.0, 0.0, 0.0}, &x, &y));  // behind
+    EXPECT_FALSE(model.PointToPixel({1.0, 2.0, 0.0}, &x, &y));   // 63 deg right
+    EXPECT_FALSE(model.PointToPixel({1.0, 0.0, -0.5}, &x, &y));  // 27 deg up
     EXPECT_FALSE(model.PointToPixel({0.0, 0.0, 0.0}, &x, &y));
 }
 
