@@ -8,6 +8,9 @@
 // radius 0.15-0.2 m offset by up to 0.15 m and tilted up to 2 deg, from 0.3 m under the seabed
 // to 0.5 m above the water surface (z = 0), 16 segments, 0.25 m rings, 1 cm surface noise.
 // Four concrete blocks (1.2 x 1.0 x 0.6 m) sit half a block deep in the sand between rows.
+// Repairs and debris, as on most working piers: the last piling of each row is steel-jacketed,
+// and a steel pipe (r = 0.25 m, 12 m long) lies on the seabed beside the outer row. These few
+// smooth surfaces are the pier's only multipath sources; open water has no walls to bounce on.
 //
 // Route: lanes along x from -2 to 55 (4 m beyond the first and last pilings) at
 // y = -2, 1.75, 5.25, 9 (outside and between the rows, >= 1.3 m from any piling), joined by
@@ -93,19 +96,28 @@ Result<Scene> BuildPier(double length_m, const SceneOptions& options) {
     };
     add("seabed", Heightfield(-8.0, 65.0, -10.0, 20.0, 0.15, seabed), kSand);
 
-    TriangleMesh pilings;
+    TriangleMesh pilings, steel;
     for (const double row_y : {0.0, 3.5, 7.0}) {
         for (double x = 2.0; x <= 51.0 + 1e-9; x += 3.5) {
+            const bool jacketed = x > 51.0 - 1e-9;
             const double px = x + rng.Uniform(-0.15, 0.15), py = row_y + rng.Uniform(-0.15, 0.15);
             const double tilt = rng.Uniform(0.0, 2.0) * M_PI / 180.0;
             const double azimuth = rng.Uniform(0.0, 2.0 * M_PI);
             const Vector3d axis(std::sin(tilt) * std::cos(azimuth),
                                 std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
             const Vector3d base(px, py, seabed(px, py) - 0.3);
-            pilings.Append(PilingMesh(base, axis, rng.Uniform(0.15, 0.2), noise));
+            const TriangleMesh piling = PilingMesh(base, axis, rng.Uniform(0.15, 0.2), noise);
+            (jacketed ? steel : pilings).Append(piling);
         }
     }
     add("pilings", std::move(pilings), kWood);
+    // The pipe: half buried, along x at y = -4.5 (1.5 m beyond the outer lane), x 20..32.
+    const Vector3d pipe_base(20.0, -4.5, seabed(20.0, -4.5) + 0.1);
+    const Vector3d pipe_end(32.0, -4.5, seabed(32.0, -4.5) + 0.1);
+    const std::vector<TubeRing> pipe_rings = StraightRings(
+        pipe_base, (pipe_end - pipe_base).normalized(), (pipe_end - pipe_base).norm(), 0.25);
+    steel.Append(Tube(pipe_rings, 24, true, [](int, double) { return 0.25; }));
+    add("steel", std::move(steel), kSteel);
 
     TriangleMesh blocks;
     const double block_xy[4][2] = {{8.7, 1.75}, {22.3, 5.25}, {33.5, 1.9}, {45.2, 5.0}};
