@@ -18,7 +18,24 @@ bool HasExtension(const std::string& file, const std::string& extension) {
     return fs::path(file).extension().string() == extension;
 }
 
-Status CheckExists(const std::string& yaml_path, const std::string& key, const std::string& path) {
+// Files a dataset names must lie inside its folder: no absolute paths, no "..". A hostile
+// dataset.yaml or index.csv cannot make the readers open files elsewhere.
+bool StaysInside(const std::string& relative) {
+    const fs::path path(relative);
+    if (relative.empty() || path.is_absolute() || path.has_root_name()) return false;
+    for (const fs::path& part : path) {
+        if (part == "..") return false;
+    }
+    return true;
+}
+
+Status CheckExists(const std::string& yaml_path, const std::string& key,
+                   const std::string& relative, const Dataset& dataset) {
+    if (!StaysInside(relative)) {
+        return ParseError(yaml_path + ": " + key + " '" + relative +
+                          "' must be a path inside the dataset folder (relative, without '..')");
+    }
+    const std::string path = dataset.PathOf(relative);
     std::error_code ec;
     if (!fs::exists(path, ec)) {
         return NotFound(yaml_path + ": " + key + " names " + path + ", which does not exist");
@@ -47,6 +64,11 @@ Result<std::vector<ScanEntry>> ReadIndex(const Dataset& dataset, const std::stri
             return ParseError(where + "timestamp " + FormatStamp(*stamp) + " is not after " +
                               FormatStamp(scans.back().stamp_s) + " of line " +
                               std::to_string(table->rows()[row - 1].line));
+        }
+        if (!StaysInside(*file)) {
+            return ParseError(
+                where + "file '" + *file +
+                "' must be a path inside the dataset folder (relative, without '..')");
         }
         if (!HasExtension(*file, ".png") && !HasExtension(*file, ".ply")) {
             return ParseError(where + "file '" + *file + "' must end in .png or .ply");
@@ -83,22 +105,24 @@ Result<Dataset> Dataset::Open(const std::string& directory) {
     const DatasetInfo& i = dataset.info_;
     if (i.prior_odometry) {
         SONARMAP_RETURN_IF_ERROR(
-            CheckExists(yaml_path, "prior_odometry.file", dataset.PathOf(i.prior_odometry->file)));
+            CheckExists(yaml_path, "prior_odometry.file", i.prior_odometry->file, dataset));
     }
     if (i.depth) {
-        SONARMAP_RETURN_IF_ERROR(
-            CheckExists(yaml_path, "depth.file", dataset.PathOf(i.depth->file)));
+        SONARMAP_RETURN_IF_ERROR(CheckExists(yaml_path, "depth.file", i.depth->file, dataset));
     }
     if (i.groundtruth) {
-        SONARMAP_RETURN_IF_ERROR(
-            CheckExists(yaml_path, "groundtruth", dataset.PathOf(*i.groundtruth)));
+        SONARMAP_RETURN_IF_ERROR(CheckExists(yaml_path, "groundtruth", *i.groundtruth, dataset));
     }
     if (i.groundtruth_mesh) {
         SONARMAP_RETURN_IF_ERROR(
-            CheckExists(yaml_path, "groundtruth_mesh", dataset.PathOf(*i.groundtruth_mesh)));
+            CheckExists(yaml_path, "groundtruth_mesh", *i.groundtruth_mesh, dataset));
     }
     if (i.labels) {
-        SONARMAP_RETURN_IF_ERROR(CheckExists(yaml_path, "labels", dataset.PathOf(*i.labels)));
+        SONARMAP_RETURN_IF_ERROR(CheckExists(yaml_path, "labels", *i.labels, dataset));
+    }
+    if (!StaysInside(i.scans_index)) {
+        return ParseError(yaml_path + ": scans '" + i.scans_index +
+                          "' must be a path inside the dataset folder (relative, without '..')");
     }
     Result<std::vector<ScanEntry>> scans = ReadIndex(dataset, dataset.PathOf(i.scans_index));
     if (!scans.ok()) return scans.status();

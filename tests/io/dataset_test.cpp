@@ -306,6 +306,18 @@ TEST_F(BadDatasetTest, ListedScanFileIsMissing) {
     EXPECT_TRUE(HasText(OpenStatus().message(), "000001.png"));
 }
 
+TEST_F(BadDatasetTest, PathsMustStayInsideTheDataset) {
+    // A hostile dataset must not make the readers open files elsewhere.
+    Replace("scans/index.csv", "scans/000001.png", "../../etc/000001.png");
+    EXPECT_EQ(OpenStatus().code(), ErrorCode::kParseError);
+    EXPECT_TRUE(HasText(OpenStatus().message(), File("scans/index.csv") + ":3: file"));
+    EXPECT_TRUE(HasText(OpenStatus().message(), "inside the dataset folder"));
+    Replace("scans/index.csv", "../../etc/000001.png", "scans/000001.png");
+    ASSERT_TRUE(OpenStatus().ok()) << OpenStatus().ToString();
+    Replace("dataset.yaml", "groundtruth: \"groundtruth.tum\"", "groundtruth: \"/etc/passwd\"");
+    EXPECT_TRUE(HasText(OpenStatus().message(), "groundtruth '/etc/passwd' must be a path inside"));
+}
+
 TEST_F(BadDatasetTest, MissingOptionalFile) {
     std::filesystem::remove(File("groundtruth.tum"));
     EXPECT_EQ(OpenStatus().code(), ErrorCode::kNotFound);
