@@ -1,4 +1,5 @@
 // sonarmap simulate --scene NAME --seed N --out DIR [--duration-s S] [--length-m L] [--quiet]
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -10,6 +11,19 @@
 
 namespace sonarmap::cli {
 namespace {
+
+// CLI11's NonNegativeNumber prints the whole double range on failure; say it plainly.
+const CLI::Validator kNotNegative(
+    [](std::string& text) -> std::string {
+        try {
+            size_t used = 0;
+            const double value = std::stod(text, &used);
+            if (used == text.size() && value >= 0.0 && std::isfinite(value)) return "";
+        } catch (const std::exception&) {
+        }
+        return "'" + text + "' must be a number >= 0";
+    },
+    "NUMBER >= 0");
 
 struct SimulateArgs {
     sim::SimulateOptions options;
@@ -88,10 +102,10 @@ void AddSimulateCommand(CLI::App& app, CommandList* commands) {
     sub->add_option("--out", args->out_dir, "Dataset folder to write")->required();
     sub->add_option("--duration-s", args->options.duration_s,
                     "Stop after this many seconds of the route (0 = whole route)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(kNotNegative);
     sub->add_option("--length-m", args->options.length_m,
                     "Total route length in metres (0 = the scene's default)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(kNotNegative);
     sub->add_flag("--quiet", args->quiet, "No progress line");
     commands->emplace_back(sub, [args] { return RunSimulate(*args); });
 }
