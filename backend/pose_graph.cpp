@@ -1,0 +1,249 @@
+#include "backend/pose_graph.hpp"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Cholesky>
+#include <array>
+#include <chrono>
+#include <cmath>
+
+namespace sonarmap::backend {
+namespace {
+
+// The relative-pose residual of the header: r = U [e_p; e_q].
+class RelativePoseError {
+  public:
+    RelativePoseError(const Eigen::Isometry3d& T_a_b, const Matrix6d& sqrt_information)
+        : p_ab_(T_a_b.translation()),
+          q_ab_(Eigen::Quaterniond(T_a_b.linear()).normalized()),
+          sqrt_information_(sqrt_information) {}
+
+    template <typename T>
+    bool operator()(const T* p_a_ptr, const T* q_a_ptr, const T* p_b_ptr, const T* q_b_ptr,
+                    T* residual_ptr) const {
+        const Eigen::Map<const Eigen::Matrix<T, 3, 1>> p_a(p_a_ptr), p_b(p_b_ptr);
+        const Eigen::Map<const Eigen::Quaternion<T>> q_a(q_a_ptr), q_b(q_b_ptr);
+        const Eigen::Quaternion<T> q_a_inverse = q_a.conjugate();
+        const Eigen::Quaternion<T> q_ab_estimated = q_a_inverse * q_b;
+        const Eigen::Matrix<T, 3, 1> p_ab_estimated = q_a_inverse * (p_b - p_a);
+        const Eigen::Quaternion<T> delta = q_ab_.template cast<T>().conjugate() * q_ab_estimated;
+        Eigen::Map<Eigen::Matrix<T, 6, 1>> residual(residual_ptr);
+        residual.template head<3>() = p_ab_estimated - p_ab_.template cast<T>();
+        residual.template tail<3>() = T(2.0) * delta.vec();
+        residual.applyOnTheLeft(sqrt_information_.template cast<T>());
+        return true;
+    }
+
+    static ceres::CostFunction* Create(const Eigen::Isometry3d& T_a_b, const Matrix6d& sqrt_info) {
+        return new ceres::AutoDiffCostFunction<RelativePoseError, 6, 3, 4, 3, 4>(
+            new RelativePoseError(T_a_b, sqrt_info));
+    }
+
+  private:
+    Eigen::Vector3d p_ab_;
+    Eigen::Quaterniond q_ab_;
+    Matrix6d sqrt_information_;
+};
+
+// r = (z - z_measured) / sigma on a node's position.
+class DepthError {
+  public:
+    DepthError(double z_m, double sigma_m) : z_m_(z_m), sigma_m_(sigma_m) {}
+    template <typename T>
+    bool operator()(const T* p, T* residual) const {
+        residual[0] = (p[2] - T(z_m_)) / T(sigma_m_);
+        return true;
+    }
+
+  private:
+    double z_m_, sigma_m_;
+};
+
+struct Node {
+    std::array<double, 3> p;
+    std::array<double, 4> q;  // Eigen order: x, y, z, w
+};
+
+struct Edge {
+    int a, b;
+    Eigen::Isometry3d T_a_b;
+    Matrix6d sqrt_information;
+};
+
+struct DepthFactor {
+    int id;
+    double z_m, sigma_m;
+};
+
+Status CheckInformation(const Matrix6d& information, Matrix6d* sqrt_information) {
+    if (!information.allFinite()) return InvalidArgument("edge information is not finite");
+    if (!(information - information.transpose()).isZero(1e-9 * (1.0 + information.norm()))) {
+        return InvalidArgument("edge information is not symmetric");
+    }
+    const Eigen::LLT<Matrix6d> llt(information);
+    if (llt.info() != Eigen::Success) {
+        return InvalidArgument("edge information is not positive definite");
+    }
+    // Omega = L L^T = U^T U: the whitening factor is U (see the header).
+    *sqrt_information = llt.matrixU();
+    return Status::Ok();
+}
+
+}  // namespace
+
+Matrix6d InformationFromSigmas(double sigma_translation_m, double sigma_rotation_rad) {
+    Matrix6d information = Matrix6d::Zero();
+    information.diagonal().head<3>().setConstant(1.0 / (sigma_translation_m * sigma_translation_m));
+    information.diagonal().tail<3>().setConstant(1.0 / (sigma_rotation_rad * sigma_rotation_rad));
+    return information;
+}
+
+struct PoseGraph::Impl {
+    std::vector<Node> nodes;
+    std::vector<Edge> odometry;
+    std::vector<Edge> loops;
+    std::vector<DepthFactor> depth;
+
+    bool Valid(int id) const { return id >= 0 && id < static_cast<int>(nodes.size()); }
+    Status AddEdge(int a, int b, const Eigen::Isometry3d& T_a_b, const Matrix6d& information,
+                   std::vector<Edge>* edges) {
+        if (!Valid(a) || !Valid(b) || a == b) {
+            return InvalidArgument("edge " + std::to_string(a) + " -> " + std::to_string(b) +
+                                   " needs two different existing nodes");
+        }
+        if (!T_a_b.matrix().allFinite()) return InvalidArgument("edge pose is not finite");
+        Matrix6d sqrt_information;
+        SONARMAP_RETURN_IF_ERROR(CheckInformation(information, &sqrt_information));
+        edges->push_back({a, b, T_a_b, sqrt_information});
+        return Status::Ok();
+    }
+};
+
+PoseGraph::PoseGraph() : impl_(std::make_unique<Impl>()) {}
+PoseGraph::~PoseGraph() = default;
+
+int PoseGraph::AddNode(const Eigen::Isometry3d& T_world_node) {
+    impl_->nodes.emplace_back();
+    const int id = static_cast<int>(impl_->nodes.size()) - 1;
+    SetNodePose(id, T_world_node);
+    return id;
+}
+
+size_t PoseGraph::NodeCount() const { return impl_->nodes.size(); }
+
+Eigen::Isometry3d PoseGraph::NodePose(int id) const {
+    const Node& node = impl_->nodes.at(id);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(node.q[3], node.q[0], node.q[1], node.q[2])
+                     .normalized()
+                     .toRotationMatrix();
+    T.translation() = Eigen::Vector3d(node.p[0], node.p[1], node.p[2]);
+    return T;
+}
+
+void PoseGraph::SetNodePose(int id, const Eigen::Isometry3d& T_world_node) {
+    Node& node = impl_->nodes.at(id);
+    const Eigen::Quaterniond q = Eigen::Quaterniond(T_world_node.linear()).normalized();
+    node.q = {q.x(), q.y(), q.z(), q.w()};
+    const Eigen::Vector3d& p = T_world_node.translation();
+    node.p = {p.x(), p.y(), p.z()};
+}
+
+Status PoseGraph::AddOdometryEdge(int a, int b, const Eigen::Isometry3d& T_a_b,
+                                  const Matrix6d& information) {
+    return impl_->AddEdge(a, b, T_a_b, information, &impl_->odometry);
+}
+
+Status PoseGraph::AddLoopEdge(int a, int b, const Eigen::Isometry3d& T_a_b,
+                              const Matrix6d& information) {
+    return impl_->AddEdge(a, b, T_a_b, information, &impl_->loops);
+}
+
+Status PoseGraph::AddDepthFactor(int id, double z_world_m, double sigma_m) {
+    if (!impl_->Valid(id)) return InvalidArgument("depth factor on a missing node");
+    if (!std::isfinite(z_world_m) || !(sigma_m > 0.0)) {
+        return InvalidArgument("depth factor needs a finite z and a positive sigma");
+    }
+    impl_->depth.push_back({id, z_world_m, sigma_m});
+    return Status::Ok();
+}
+
+size_t PoseGraph::LoopEdgeCount() const { return impl_->loops.size(); }
+
+double PoseGraph::LoopResidualSigmas(size_t loop_index) const {
+    const Edge& edge = impl_->loops.at(loop_index);
+    const Node& a = impl_->nodes[edge.a];
+    const Node& b = impl_->nodes[edge.b];
+    Eigen::Matrix<double, 6, 1> residual;
+    RelativePoseError(edge.T_a_b, edge.sqrt_information)(a.p.data(), a.q.data(), b.p.data(),
+                                                         b.q.data(), residual.data());
+    return residual.norm();
+}
+
+Result<PoseGraphSummary> PoseGraph::Optimize(const PoseGraphOptions& options) {
+    PoseGraphSummary summary;
+    if (impl_->nodes.size() < 2) return summary;
+    const auto start = std::chrono::steady_clock::now();
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    solver_options.max_num_iterations = options.max_iterations;
+    solver_options.function_tolerance = options.function_tolerance;
+    solver_options.num_threads = options.num_threads;
+    solver_options.logging_type = ceres::SILENT;
+    std::string why;
+    if (!solver_options.IsValid(&why)) return InvalidArgument("pose graph solver: " + why);
+
+    // Two passes. A loop closed after a long drift starts many sigmas off, and a redescending
+    // loss (Cauchy) would call it an outlier before the graph has moved. So the first pass uses
+    // Huber (convex: every loop pulls, outliers only linearly), the second Cauchy from there,
+    // where good loops now fit and a wrong one stands out and loses its weight.
+    ceres::Solver::Summary ceres_summary;
+    for (int pass = 0; pass < 2; ++pass) {
+        ceres::Problem problem;
+        const auto add_edge = [&](const Edge& edge, ceres::LossFunction* loss) {
+            Node& a = impl_->nodes[edge.a];
+            Node& b = impl_->nodes[edge.b];
+            problem.AddResidualBlock(RelativePoseError::Create(edge.T_a_b, edge.sqrt_information),
+                                     loss, a.p.data(), a.q.data(), b.p.data(), b.q.data());
+        };
+        for (const Edge& edge : impl_->odometry) add_edge(edge, nullptr);
+        for (const Edge& edge : impl_->loops) {
+            add_edge(edge, pass == 0 ? static_cast<ceres::LossFunction*>(
+                                           new ceres::HuberLoss(options.loop_loss_scale))
+                                     : new ceres::CauchyLoss(options.loop_loss_scale));
+        }
+        for (const DepthFactor& factor : impl_->depth) {
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DepthError, 1, 3>(
+                                         new DepthError(factor.z_m, factor.sigma_m)),
+                                     nullptr, impl_->nodes[factor.id].p.data());
+        }
+        for (Node& node : impl_->nodes) {
+            if (problem.HasParameterBlock(node.q.data())) {
+                problem.SetManifold(node.q.data(), new ceres::EigenQuaternionManifold);
+            }
+        }
+        Node& first = impl_->nodes.front();
+        if (problem.HasParameterBlock(first.p.data())) {
+            problem.SetParameterBlockConstant(first.p.data());
+            problem.SetParameterBlockConstant(first.q.data());
+        }
+        ceres::Solver::Summary pass_summary;
+        ceres::Solve(solver_options, &problem, &pass_summary);
+        if (pass == 0) summary.initial_cost = pass_summary.initial_cost;
+        summary.iterations += static_cast<int>(pass_summary.iterations.size());
+        ceres_summary = pass_summary;
+        if (!pass_summary.IsSolutionUsable() || impl_->loops.empty()) break;
+    }
+
+    summary.final_cost = ceres_summary.final_cost;
+    summary.converged = ceres_summary.termination_type == ceres::CONVERGENCE;
+    summary.report = ceres_summary.BriefReport();
+    summary.solve_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!ceres_summary.IsSolutionUsable()) {
+        return Status(ErrorCode::kInternal, "pose graph: " + summary.report);
+    }
+    return summary;
+}
+
+}  // namespace sonarmap::backend

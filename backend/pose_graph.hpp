@@ -1,0 +1,78 @@
+// A pose graph over keyframe poses T_world_node, solved with Ceres.
+//
+// Relative-pose edge a -> b with measurement T_ab (= T_world_a^-1 T_world_b when perfect):
+//   e_p = R_a^T (p_b - p_a) - p_ab                      (translation, metres, frame a)
+//   e_q = 2 vec(q_ab^-1 (q_a^-1 q_b))                    (small-angle rotation, radians)
+//   r   = S [e_p; e_q],   S^T S = Omega (the 6 x 6 information of [e_p; e_q])
+// S must be the *upper* Cholesky factor U of Omega = L L^T = U^T U, so that r^T r =
+// e^T Omega e. (Ceres' pose_graph_3d example takes L, which gives e^T L L^T e only when Omega
+// is diagonal.) Loop edges carry a robust loss so a wrong loop is down-weighted: Huber first
+// (convex, so a good loop far off after a long drift still pulls), then Cauchy from there.
+// Depth factor on node i:  r = (z_i - z_measured) / sigma_z.
+// Quaternions are stored Eigen-style (x, y, z, w) on Ceres' EigenQuaternionManifold.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/status.hpp"
+
+namespace sonarmap::backend {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+// Diagonal information from standard deviations of translation (m) and rotation (rad).
+Matrix6d InformationFromSigmas(double sigma_translation_m, double sigma_rotation_rad);
+
+struct PoseGraphOptions {
+    double loop_loss_scale = 3.0;  // Huber/Cauchy scale on whitened loop residuals (sigmas)
+    int max_iterations = 100;
+    double function_tolerance = 1e-9;
+    int num_threads = 1;  // Ceres threads; the caller owns the machine's budget
+};
+
+struct PoseGraphSummary {
+    int iterations = 0;
+    double initial_cost = 0.0;
+    double final_cost = 0.0;
+    double solve_s = 0.0;
+    bool converged = false;
+    std::string report;  // Ceres' one-line summary
+};
+
+class PoseGraph {
+  public:
+    PoseGraph();
+    ~PoseGraph();
+    PoseGraph(const PoseGraph&) = delete;
+    PoseGraph& operator=(const PoseGraph&) = delete;
+
+    // Adds a node with its initial pose; returns its id (0, 1, 2, ...). Node 0 is held fixed.
+    int AddNode(const Eigen::Isometry3d& T_world_node);
+    size_t NodeCount() const;
+    Eigen::Isometry3d NodePose(int id) const;
+    void SetNodePose(int id, const Eigen::Isometry3d& T_world_node);
+
+    // Edges: T_a_b measured, `information` of [e_p; e_q] (symmetric positive definite).
+    [[nodiscard]] Status AddOdometryEdge(int a, int b, const Eigen::Isometry3d& T_a_b,
+                                         const Matrix6d& information);
+    [[nodiscard]] Status AddLoopEdge(int a, int b, const Eigen::Isometry3d& T_a_b,
+                                     const Matrix6d& information);
+    // z_world of node `id` measured with standard deviation sigma_m (pressure depth).
+    [[nodiscard]] Status AddDepthFactor(int id, double z_world_m, double sigma_m);
+    size_t LoopEdgeCount() const;
+
+    [[nodiscard]] Result<PoseGraphSummary> Optimize(const PoseGraphOptions& options);
+
+    // Whitened residual norm of loop edge i at the current poses (in sigmas).
+    double LoopResidualSigmas(size_t loop_index) const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sonarmap::backend

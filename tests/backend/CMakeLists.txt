@@ -1,0 +1,1 @@
+sonarmap_test(backend_test SOURCES pose_graph_test.cpp DEPS sonarmap::backend)

@@ -1,0 +1,175 @@
+#include "backend/pose_graph.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace sonarmap::backend {
+namespace {
+
+Eigen::Isometry3d Pose(const Eigen::Vector3d& p, double yaw_rad) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = p;
+    return T;
+}
+
+// A closed circle of `n` poses (radius 10 m), the true trajectory.
+std::vector<Eigen::Isometry3d> Circle(int n) {
+    std::vector<Eigen::Isometry3d> poses;
+    for (int i = 0; i < n; ++i) {
+        const double a = 2.0 * M_PI * i / n;
+        poses.push_back(Pose({10.0 * std::sin(a), 10.0 - 10.0 * std::cos(a), 0.0}, a));
+    }
+    return poses;
+}
+
+// Odometry edges with a yaw bias per step (the drift a loop must remove); nodes initialised
+// by chaining them.
+void AddDriftingOdometry(const std::vector<Eigen::Isometry3d>& truth, double yaw_bias_rad,
+                         const Matrix6d& information, PoseGraph* graph) {
+    Eigen::Isometry3d estimate = truth[0];
+    graph->AddNode(estimate);
+    for (size_t i = 1; i < truth.size(); ++i) {
+        const Eigen::Isometry3d T_rel =
+            truth[i - 1].inverse() * truth[i] * Pose({0, 0, 0}, yaw_bias_rad);
+        estimate = estimate * T_rel;
+        const int id = graph->AddNode(estimate);
+        ASSERT_TRUE(graph->AddOdometryEdge(id - 1, id, T_rel, information).ok());
+    }
+}
+
+double MaxError(const PoseGraph& graph, const std::vector<Eigen::Isometry3d>& truth) {
+    double worst = 0.0;
+    for (size_t i = 0; i < truth.size(); ++i) {
+        worst = std::max(
+            worst,
+            (graph.NodePose(static_cast<int>(i)).translation() - truth[i].translation()).norm());
+    }
+    return worst;
+}
+
+TEST(PoseGraphTest, KnownLoopCorrectsDrift) {
+    const auto truth = Circle(60);
+    PoseGraph graph;
+    const Matrix6d info = InformationFromSigmas(0.05, 0.01);
+    AddDriftingOdometry(truth, 0.004, info, &graph);
+    const double before = MaxError(graph, truth);
+    const double end_before = (graph.NodePose(59).translation() - truth[59].translation()).norm();
+    EXPECT_GT(before, 2.0);
+    // The last pose sees the first: the true relative pose.
+    ASSERT_TRUE(graph.AddLoopEdge(59, 0, truth[59].inverse() * truth[0], info).ok());
+    const auto summary = graph.Optimize({});
+    ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+    EXPECT_LT(summary->final_cost, summary->initial_cost) << summary->report;
+    // A biased chain bends into another circle: one loop cannot undo the shape everywhere,
+    // but it removes most of the error and nearly all of it where the loop closes.
+    const double after = MaxError(graph, truth);
+    const double end_after = (graph.NodePose(59).translation() - truth[59].translation()).norm();
+    EXPECT_LT(after, before / 4.0);
+    EXPECT_LT(end_after, end_before / 10.0) << end_before << " -> " << end_after;
+    // The first pose is held fixed.
+    EXPECT_LT((graph.NodePose(0).translation() - truth[0].translation()).norm(), 1e-12);
+}
+
+TEST(PoseGraphTest, RobustLossDownWeightsAWrongLoop) {
+    const auto truth = Circle(60);
+    const Matrix6d info = InformationFromSigmas(0.05, 0.01);
+    const auto solve = [&](double loss_scale, PoseGraph* graph) {
+        AddDriftingOdometry(truth, 0.004, info, graph);
+        for (int a : {59, 45, 30}) {
+            const int b = a == 59 ? 0 : a - 28;
+            ASSERT_TRUE(graph->AddLoopEdge(a, b, truth[a].inverse() * truth[b], info).ok());
+        }
+        // A false loop: 15 and 50 claimed 1 m apart, really ~14 m.
+        ASSERT_TRUE(graph->AddLoopEdge(15, 50, Pose({1.0, 0.0, 0.0}, 0.3), info).ok());
+        PoseGraphOptions options;
+        options.loop_loss_scale = loss_scale;
+        ASSERT_TRUE(graph->Optimize(options).ok());
+    };
+    PoseGraph robust, plain;
+    solve(3.0, &robust);
+    solve(1e6, &plain);  // Cauchy with a huge scale is a plain quadratic
+    const double robust_error = MaxError(robust, truth);
+    const double plain_error = MaxError(plain, truth);
+    EXPECT_LT(robust_error, 0.5);
+    EXPECT_GT(plain_error, 3.0 * robust_error);
+    // After the robust solve the good loops fit, the false one stands out.
+    for (size_t i = 0; i < 3; ++i) EXPECT_LT(robust.LoopResidualSigmas(i), 20.0);
+    EXPECT_GT(robust.LoopResidualSigmas(3), 100.0);
+}
+
+TEST(PoseGraphTest, NonDiagonalInformationWeightsAsTheUpperCholeskyFactor) {
+    // Node 1 measured from the fixed node 0 twice; with rotations exact, the translation
+    // optimum is the information-weighted mean (A1 + A2)^-1 (A1 m1 + A2 m2).
+    Eigen::Matrix3d A1, A2;
+    A1 << 40, 25, -10, 25, 30, 5, -10, 5, 20;
+    A2 << 10, -6, 3, -6, 50, 12, 3, 12, 35;
+    const Eigen::Vector3d m1(1.0, 0.0, 0.0), m2(1.3, 0.4, -0.2);
+    const auto information = [](const Eigen::Matrix3d& A) {
+        Matrix6d info = Matrix6d::Zero();
+        info.topLeftCorner<3, 3>() = A;
+        info.bottomRightCorner<3, 3>() = 1e4 * Eigen::Matrix3d::Identity();
+        return info;
+    };
+    PoseGraph graph;
+    graph.AddNode(Eigen::Isometry3d::Identity());
+    graph.AddNode(Pose({0.5, 0.5, 0.5}, 0.0));
+    ASSERT_TRUE(graph.AddOdometryEdge(0, 1, Pose(m1, 0.0), information(A1)).ok());
+    ASSERT_TRUE(graph.AddOdometryEdge(0, 1, Pose(m2, 0.0), information(A2)).ok());
+    ASSERT_TRUE(graph.Optimize({}).ok());
+    const Eigen::Vector3d expected = (A1 + A2).ldlt().solve(A1 * m1 + A2 * m2);
+    EXPECT_LT((graph.NodePose(1).translation() - expected).norm(), 1e-6);
+    // The lower factor would weight by L^T L instead: a different answer, so the test can
+    // tell the two apart.
+    const Eigen::Matrix3d L1 = A1.llt().matrixL(), L2 = A2.llt().matrixL();
+    const Eigen::Matrix3d W1 = L1.transpose() * L1, W2 = L2.transpose() * L2;
+    const Eigen::Vector3d wrong = (W1 + W2).ldlt().solve(W1 * m1 + W2 * m2);
+    EXPECT_GT((expected - wrong).norm(), 0.01);
+}
+
+TEST(PoseGraphTest, DepthFactorsPullZ) {
+    // A straight line whose odometry drifts down by 2 cm a step; depth says level.
+    PoseGraph graph;
+    const Matrix6d info = InformationFromSigmas(0.05, 0.01);
+    Eigen::Isometry3d estimate = Eigen::Isometry3d::Identity();
+    graph.AddNode(estimate);
+    ASSERT_TRUE(graph.AddDepthFactor(0, 0.0, 0.02).ok());
+    for (int i = 1; i < 50; ++i) {
+        const Eigen::Isometry3d step = Pose({1.0, 0.0, -0.02}, 0.0);
+        estimate = estimate * step;
+        graph.AddNode(estimate);
+        ASSERT_TRUE(graph.AddOdometryEdge(i - 1, i, step, info).ok());
+        ASSERT_TRUE(graph.AddDepthFactor(i, 0.0, 0.02).ok());
+    }
+    EXPECT_NEAR(graph.NodePose(49).translation().z(), -0.98, 1e-9);
+    ASSERT_TRUE(graph.Optimize({}).ok());
+    EXPECT_LT(std::abs(graph.NodePose(49).translation().z()), 0.1);
+}
+
+TEST(PoseGraphTest, BadEdgesAreErrors) {
+    PoseGraph graph;
+    graph.AddNode(Eigen::Isometry3d::Identity());
+    graph.AddNode(Eigen::Isometry3d::Identity());
+    const Matrix6d info = InformationFromSigmas(0.1, 0.1);
+    EXPECT_FALSE(graph.AddOdometryEdge(0, 5, Eigen::Isometry3d::Identity(), info).ok());
+    EXPECT_FALSE(graph.AddOdometryEdge(1, 1, Eigen::Isometry3d::Identity(), info).ok());
+    Matrix6d not_pd = info;
+    not_pd(0, 0) = -1.0;
+    const Status status = graph.AddLoopEdge(0, 1, Eigen::Isometry3d::Identity(), not_pd);
+    EXPECT_FALSE(status.ok());
+    EXPECT_NE(status.message().find("positive definite"), std::string::npos);
+    Matrix6d asymmetric = info;
+    asymmetric(0, 1) = 3.0;
+    EXPECT_FALSE(graph.AddLoopEdge(0, 1, Eigen::Isometry3d::Identity(), asymmetric).ok());
+    Eigen::Isometry3d nan_pose = Eigen::Isometry3d::Identity();
+    nan_pose.translation().x() = std::nan("");
+    EXPECT_FALSE(graph.AddLoopEdge(0, 1, nan_pose, info).ok());
+    EXPECT_FALSE(graph.AddDepthFactor(0, std::nan(""), 0.1).ok());
+    EXPECT_FALSE(graph.AddDepthFactor(0, 1.0, 0.0).ok());
+    EXPECT_EQ(graph.LoopEdgeCount(), 0u);
+}
+
+}  // namespace
+}  // namespace sonarmap::backend
