@@ -1,0 +1,166 @@
+#include "backend/loop_closure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "backend/surfel_icp.hpp"
+#include "frontend/voxel_hash_map.hpp"
+namespace sonarmap::backend {
+namespace {
+
+std::string Format(const char* what, double value, const char* op, double limit) {
+    std::ostringstream text;
+    text.precision(3);
+    text << what << " " << value << " " << op << " " << limit;
+    return text.str();
+}
+
+}  // namespace
+
+bool LoopClosureConfig::IsValid(std::string* why) const {
+    std::string problem;
+    if (!(search_radius_m > 0.0)) problem = "search_radius_m must be positive";
+    if (min_keyframe_gap < 1) problem = "min_keyframe_gap must be at least 1";
+    if (submap_window < 0) problem = "submap_window must not be negative";
+    if (voxel_sizes_m.empty()) problem = "voxel_sizes_m needs at least one size";
+    for (double v : voxel_sizes_m) {
+        if (!(v > 0.0)) problem = "voxel_sizes_m must all be positive";
+    }
+    if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0)) {
+        problem = "min_inlier_ratio must be in [0, 1]";
+    }
+    if (!(min_overlap >= 0.0 && min_overlap <= 1.0)) problem = "min_overlap must be in [0, 1]";
+    if (why != nullptr) *why = problem;
+    return problem.empty();
+}
+
+bool LoopCloser::InAcceptedRegion(int query, int target) const {
+    for (const auto& [q, t] : accepted_) {
+        if (std::abs(q - query) <= config_.region_keyframes &&
+            std::abs(t - target) <= config_.region_keyframes) {
+            return true;
+        }
+    }
+    return false;
+}
+
+LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframes,
+                                 const std::vector<Eigen::Isometry3d>& T_world_keyframe,
+                                 double travelled_m, int query, int target) const {
+    LoopCandidate candidate;
+    candidate.query = query;
+    candidate.target = target;
+    const Eigen::Isometry3d& T_world_target = T_world_keyframe[target];
+    const Eigen::Isometry3d T_target_query_initial =
+        T_world_target.inverse() * T_world_keyframe[query];
+    candidate.distance_m = T_target_query_initial.translation().norm();
+    const auto& source_f = keyframes[query].points_sonar;
+    if (static_cast<int>(source_f.size()) < config_.min_points) {
+        candidate.reason = "query keyframe has too few points";
+        return candidate;
+    }
+    std::vector<Eigen::Vector3d> source(source_f.size());
+    for (size_t i = 0; i < source_f.size(); ++i) source[i] = source_f[i].cast<double>();
+
+    // The submap: keyframes t-w .. t+w in t's frame, excluding any too close to the query
+    // in time (the query's own neighbourhood must not vouch for itself).
+    std::vector<Eigen::Vector3d> submap;
+    const int n = static_cast<int>(keyframes.size());
+    for (int k = std::max(0, target - config_.submap_window);
+         k <= std::min(n - 1, target + config_.submap_window); ++k) {
+        if (std::abs(k - query) < config_.min_keyframe_gap) continue;
+        const Eigen::Isometry3d T_target_k = T_world_target.inverse() * T_world_keyframe[k];
+        for (const Eigen::Vector3f& p : keyframes[k].points_sonar) {
+            submap.push_back(T_target_k * p.cast<double>());
+        }
+    }
+    if (static_cast<int>(submap.size()) < config_.min_points) {
+        candidate.reason = "target submap has too few points";
+        return candidate;
+    }
+
+    // Coarse to fine, point-to-plane against surfels of the submap.
+    Eigen::Isometry3d T = T_target_query_initial;
+    SurfelIcpResult result;
+    for (double voxel_m : config_.voxel_sizes_m) {
+        const SurfelMap map(submap, voxel_m);
+        result = AlignPointToPlane(source, map, T, voxel_m, config_.max_iterations);
+        candidate.iterations += result.iterations;
+        T = result.T;
+    }
+    candidate.constraint_ratio = result.constraint_ratio;
+    candidate.T_target_query = T;
+
+    // Fitness: a map whose 27-voxel search reaches at least overlap_distance_m.
+    frontend::VoxelHashMap fine(config_.overlap_distance_m, std::numeric_limits<double>::infinity(),
+                                20);
+    fine.AddPoints(submap);
+    int inliers = 0, overlapping = 0;
+    for (const Eigen::Vector3d& p : source) {
+        Eigen::Vector3d q;
+        double d = 0.0;
+        if (!fine.ClosestNeighbour(T * p, &q, &d)) continue;
+        inliers += d <= config_.inlier_distance_m;
+        overlapping += d <= config_.overlap_distance_m;
+    }
+    candidate.inlier_ratio = static_cast<double>(inliers) / source.size();
+    candidate.overlap = static_cast<double>(overlapping) / source.size();
+
+    const Eigen::Isometry3d correction = T_target_query_initial.inverse() * T;
+    const double correction_m = correction.translation().norm();
+    const double correction_deg = Eigen::AngleAxisd(correction.linear()).angle() * 180.0 / M_PI;
+    const double allowed_m = config_.max_correction_m + config_.max_correction_ratio * travelled_m;
+    if (!result.converged) {
+        candidate.reason = "ICP did not converge";
+    } else if (result.constraint_ratio < config_.min_constraint_ratio) {
+        candidate.reason =
+            Format("constraint ratio", result.constraint_ratio, "<", config_.min_constraint_ratio) +
+            " (the geometry could slide)";
+    } else if (candidate.overlap < config_.min_overlap) {
+        candidate.reason = Format("overlap", candidate.overlap, "<", config_.min_overlap);
+    } else if (candidate.inlier_ratio < config_.min_inlier_ratio) {
+        candidate.reason =
+            Format("inlier ratio", candidate.inlier_ratio, "<", config_.min_inlier_ratio);
+    } else if (correction_m > allowed_m) {
+        candidate.reason = Format("correction (m)", correction_m, ">", allowed_m);
+    } else if (correction_deg > config_.max_correction_deg) {
+        candidate.reason =
+            Format("correction (deg)", correction_deg, ">", config_.max_correction_deg);
+    } else {
+        candidate.accepted = true;
+        candidate.reason = "accepted";
+    }
+    return candidate;
+}
+
+std::vector<LoopCandidate> LoopCloser::Process(
+    const std::vector<frontend::Keyframe>& keyframes,
+    const std::vector<Eigen::Isometry3d>& T_world_keyframe,
+    const std::vector<double>& path_length_m, int query) {
+    std::vector<std::pair<double, int>> nearby;
+    const Eigen::Vector3d p_query = T_world_keyframe[query].translation();
+    for (int t = 0; t + config_.min_keyframe_gap <= query; ++t) {
+        if (keyframes[query].stamp_s - keyframes[t].stamp_s < config_.min_time_gap_s) continue;
+        const double d = (T_world_keyframe[t].translation() - p_query).norm();
+        if (d <= config_.search_radius_m) nearby.emplace_back(d, t);
+    }
+    std::sort(nearby.begin(), nearby.end());
+    std::vector<LoopCandidate> tried;
+    for (const auto& [distance, target] : nearby) {
+        if (static_cast<int>(tried.size()) >= config_.max_candidates) break;
+        if (InAcceptedRegion(query, target)) break;  // this region is closed already
+        LoopCandidate candidate =
+            Verify(keyframes, T_world_keyframe, path_length_m[query] - path_length_m[target], query,
+                   target);
+        tried.push_back(candidate);
+        if (candidate.accepted) {
+            accepted_.emplace_back(query, target);
+            break;
+        }
+    }
+    return tried;
+}
+
+}  // namespace sonarmap::backend

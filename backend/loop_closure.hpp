@@ -1,0 +1,91 @@
+// Loop closure: candidate search among keyframes and verification by scan-to-submap ICP.
+//
+// Detection (Euclidean, as in the field work): keyframe q looks for earlier keyframes t whose
+// current position estimate lies within search_radius_m, that are at least min_keyframe_gap
+// keyframes and min_time_gap_s seconds older, nearest first. A pair close (within
+// region_keyframes at both ends) to an already accepted loop is not tried again: at most one
+// loop per region.
+//
+// Verification: the target's submap is the points of keyframes t-w..t+w placed in t's frame
+// with their current relative poses. q's points are registered against it point-to-plane,
+// coarse to fine (surfel maps of decreasing voxel size, backend/surfel_icp.hpp), starting
+// from the current estimate T_t_q; a degenerate match (could slide) is rejected. Accepted only when
+// the fine stage converged, the inlier ratio (share of q's points with a submap point within
+// inlier_distance_m) and the overlap (share within overlap_distance_m) pass, and the correction to
+// the estimate is plausible for the drift (translation <= max_correction_m + max_correction_ratio *
+// path).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "frontend/config.hpp"
+#include "frontend/keyframes.hpp"
+
+namespace sonarmap::backend {
+
+struct LoopClosureConfig {
+    double search_radius_m = 8.0;  // candidates within this of the query's estimated position
+    int min_keyframe_gap = 30;     // and at least this many keyframes older
+    double min_time_gap_s = 60.0;  // and at least this much older
+    int max_candidates = 3;        // nearest first, per query keyframe
+    int region_keyframes = 5;      // one accepted loop per (q +- r, t +- r) region
+    int submap_window = 10;        // w: the submap holds keyframes t-w .. t+w
+    // Coarse-to-fine surfel voxel sizes of the submap (m): the first tolerates ~1 m of drift.
+    std::vector<double> voxel_sizes_m = {0.5, 0.25};
+    // Smallest over largest eigenvalue of the translation Hessian: below this the match is
+    // degenerate (a featureless tunnel could slide along its axis) and is not trusted. The
+    // simulated caves give ~0.01 with 2-4 cm errors: rough walls and a varying section do
+    // constrain the axis, weakly.
+    double min_constraint_ratio = 0.002;
+    int max_iterations = 100;  // per stage: point-to-point ICP is slow along a tunnel
+    double inlier_distance_m = 0.15;
+    double min_inlier_ratio = 0.6;
+    double overlap_distance_m = 0.5;
+    double min_overlap = 0.5;
+    double max_correction_m = 3.0;       // plus max_correction_ratio x distance travelled
+    double max_correction_ratio = 0.03;  // between t and q (3 %: above the odometry's drift)
+    double max_correction_deg = 10.0;
+    int min_points = 500;  // a keyframe with fewer points is not matched
+
+    [[nodiscard]] bool IsValid(std::string* why) const;
+};
+
+struct LoopCandidate {
+    int query = 0;  // keyframe indices
+    int target = 0;
+    double distance_m = 0.0;  // between the estimates when proposed
+    bool accepted = false;
+    std::string reason;                                                // "accepted" or why not
+    Eigen::Isometry3d T_target_query = Eigen::Isometry3d::Identity();  // verified
+    double inlier_ratio = 0.0;
+    double overlap = 0.0;
+    double constraint_ratio = 0.0;
+    int iterations = 0;
+};
+
+class LoopCloser {
+  public:
+    explicit LoopCloser(const LoopClosureConfig& config) : config_(config) {}
+
+    // Proposes and verifies loops for keyframe `query` given all keyframes so far and their
+    // current pose estimates (T_world_keyframe, one per keyframe). Returns every candidate
+    // tried (accepted or not); accepted ones are remembered for the region rule.
+    std::vector<LoopCandidate> Process(const std::vector<frontend::Keyframe>& keyframes,
+                                       const std::vector<Eigen::Isometry3d>& T_world_keyframe,
+                                       const std::vector<double>& path_length_m, int query);
+
+    // Verification alone (exposed for tests): registers keyframe q against t's submap.
+    LoopCandidate Verify(const std::vector<frontend::Keyframe>& keyframes,
+                         const std::vector<Eigen::Isometry3d>& T_world_keyframe, double travelled_m,
+                         int query, int target) const;
+
+  private:
+    bool InAcceptedRegion(int query, int target) const;
+
+    LoopClosureConfig config_;
+    std::vector<std::pair<int, int>> accepted_;
+};
+
+}  // namespace sonarmap::backend

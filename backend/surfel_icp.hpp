@@ -1,0 +1,62 @@
+// Point-to-plane registration against a surfel map, for loop verification.
+//
+// Point-to-point ICP (the odometry's) converges slowly along a tunnel, where sliding along the
+// axis barely changes point distances; loop verification starts from a drifted estimate and
+// must land in the true minimum. So each voxel of the submap gets a normal n (the smallest
+// eigenvector of its points' covariance), and the source is aligned point-to-plane against
+// the nearest submap point c (not the voxel centroid: a curved tunnel wall would bias the
+// planes, and in a weakly constrained direction a small bias is a large slide), Gauss-Newton
+// on SE(3) with a left perturbation T <- Exp(dx) T:
+//   r_i = n_i . (T p_i - c_i),      J_i = n_i^T [ I_3 , -[T p_i]_x ]                    (1)
+//   (sum w_i J_i^T J_i) dx = -sum w_i J_i^T r_i,   w_i Geman-McClure with scale kappa     (2)
+// The Hessian H = sum w_i J_i^T J_i also tells how well the geometry constrains the pose: its
+// smallest eigenvalue over the largest (translation block) near zero means a featureless tunnel
+// section that could slide along its axis — such a match is not trusted.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace sonarmap::backend {
+
+class SurfelMap {
+  public:
+    // Builds surfels on a voxel grid of `voxel_m` from `points` thinned to one a
+    // `sample_m` cell; voxels with fewer than `min_points` points, or not planar, hold none.
+    SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m, double sample_m = 0.05,
+              int min_points = 6);
+
+    size_t size() const { return surfels_.size(); }
+    double voxel_m() const { return voxel_m_; }
+    // The submap point nearest `p` among the 27 voxels around it, with its voxel's normal.
+    bool Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen::Vector3d* normal,
+                 double* distance_m) const;
+
+  private:
+    struct Surfel {
+        Eigen::Vector3d normal;
+        std::vector<Eigen::Vector3d> points;
+    };
+    double voxel_m_;
+    std::vector<Surfel> surfels_;
+    std::vector<std::pair<std::uint64_t, int>> index_;  // voxel key -> surfel, sorted
+};
+
+struct SurfelIcpResult {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    int iterations = 0;
+    int correspondences = 0;
+    bool converged = false;
+    double rms_m = 0.0;             // point-to-plane RMS of the inliers
+    double constraint_ratio = 0.0;  // smallest / largest eigenvalue of H's translation block
+};
+
+// Aligns `source` to `map` from `T_initial`; correspondences farther than max_distance_m from
+// a surfel centroid are ignored.
+SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, const SurfelMap& map,
+                                  const Eigen::Isometry3d& T_initial, double max_distance_m,
+                                  int max_iterations);
+
+}  // namespace sonarmap::backend

@@ -1,0 +1,155 @@
+#include "backend/loop_closure.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/raycaster.hpp"
+#include "sim/scene.hpp"
+#include "sim/sonar_simulator.hpp"
+
+namespace sonarmap::backend {
+namespace {
+
+Eigen::Isometry3d Perturb(const Eigen::Isometry3d& T, const Eigen::Vector3d& dp, double yaw_deg) {
+    Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
+    delta.linear() =
+        Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    delta.translation() = dp;
+    return T * delta;
+}
+
+// Keyframes rendered from the true cave route: 21 on the way in (every 2 s around t = 150 s),
+// and one on the way out at the place of the 11th.
+class LoopClosureTest : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        sim::SceneOptions options;
+        options.seed = 1;
+        auto built = sim::BuildScene("cave_loop", options);
+        ASSERT_TRUE(built.ok());
+        scene_ = new sim::Scene(std::move(built).value());
+        raycaster_ = new Raycaster;
+        std::vector<sim::Material> materials;
+        for (const auto& part : scene_->parts) {
+            ASSERT_TRUE(raycaster_->AddMesh(part.mesh).ok());
+            materials.push_back(sim::GetMaterial(part.material_id));
+        }
+        ASSERT_TRUE(raycaster_->Commit().ok());
+        simulator_ = new sim::SonarSimulator(SensorModel{}, *raycaster_, materials, {});
+    }
+    static void TearDownTestSuite() {
+        delete simulator_;
+        delete raycaster_;
+        delete scene_;
+    }
+
+    frontend::Keyframe Render(const Eigen::Isometry3d& T_world_sonar, double stamp_s, int key) {
+        const sim::SonarFrame frame = simulator_->Render(T_world_sonar, key);
+        frontend::Keyframe keyframe;
+        keyframe.stamp_s = stamp_s;
+        keyframe.T_world_sonar = T_world_sonar;
+        keyframe.points_sonar = RangeImageToPoints(frame.range, SensorModel{});
+        return keyframe;
+    }
+
+    // The pose on the way out closest to `p_world`.
+    Eigen::Isometry3d ReturnPoseNear(const Eigen::Vector3d& p_world, double after_s) const {
+        double best = 1e9;
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        for (const StampedPose& s : scene_->T_world_sonar.poses()) {
+            if (s.stamp_s < after_s) continue;
+            const double d = (s.pose.translation() - p_world).norm();
+            if (d < best) best = d, pose = s.pose;
+        }
+        return pose;
+    }
+
+    static sim::Scene* scene_;
+    static Raycaster* raycaster_;
+    static sim::SonarSimulator* simulator_;
+};
+
+sim::Scene* LoopClosureTest::scene_ = nullptr;
+Raycaster* LoopClosureTest::raycaster_ = nullptr;
+sim::SonarSimulator* LoopClosureTest::simulator_ = nullptr;
+
+TEST_F(LoopClosureTest, RecoversTheRelativePoseOfARevisitAndRejectsAWrongPlace) {
+    std::vector<frontend::Keyframe> keyframes;
+    std::vector<Eigen::Isometry3d> truth, estimate;
+    for (int i = 0; i <= 20; ++i) {
+        const double t = 150.0 + 2.0 * i;
+        truth.push_back(*scene_->T_world_sonar.Interpolate(t));
+        keyframes.push_back(Render(truth.back(), t, i));
+        estimate.push_back(truth.back());
+    }
+    // The revisit: on the way back (after the turn at ~470 s), near keyframe 10, turned round.
+    const Eigen::Isometry3d revisit = ReturnPoseNear(truth[10].translation(), 500.0);
+    ASSERT_LT((revisit.translation() - truth[10].translation()).norm(), 1.0);
+    keyframes.push_back(Render(revisit, 900.0, 99));
+    // Its estimate has drifted by 0.7 m and 4 deg.
+    estimate.push_back(Perturb(revisit, {0.5, -0.4, 0.3}, 4.0));
+    const int query = 21;
+
+    LoopClosureConfig config;
+    config.min_keyframe_gap = 1;
+    const LoopCloser closer(config);
+    // The revisit looks the other way along the tunnel: register against whichever inbound
+    // keyframe's submap is nearest, as the detector would.
+    const LoopCandidate good = closer.Verify(keyframes, estimate, 700.0, query, 10);
+    EXPECT_TRUE(good.accepted) << good.reason << " inliers " << good.inlier_ratio << " overlap "
+                               << good.overlap;
+    const Eigen::Isometry3d true_relative = truth[10].inverse() * revisit;
+    const Eigen::Isometry3d error = true_relative.inverse() * good.T_target_query;
+    // Well inside what counts as a true loop (0.5 m / 2 deg).
+    EXPECT_LT(error.translation().norm(), 0.05);
+    EXPECT_LT(Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, 1.5);
+
+    // A wrong place: the query claims to be at keyframe 10 but was really 40 m further in.
+    const Eigen::Isometry3d elsewhere = *scene_->T_world_sonar.Interpolate(280.0);
+    ASSERT_GT((elsewhere.translation() - truth[10].translation()).norm(), 25.0);
+    keyframes[query] = Render(elsewhere, 900.0, 98);
+    estimate[query] = Perturb(truth[10], {0.3, 0.0, 0.0}, 2.0);
+    const LoopCandidate wrong = closer.Verify(keyframes, estimate, 700.0, query, 10);
+    EXPECT_FALSE(wrong.accepted) << "inliers " << wrong.inlier_ratio << " overlap "
+                                 << wrong.overlap;
+}
+
+TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
+    std::vector<frontend::Keyframe> keyframes;
+    std::vector<Eigen::Isometry3d> estimate;
+    std::vector<double> path;
+    for (int i = 0; i <= 20; ++i) {
+        const double t = 150.0 + 2.0 * i;
+        estimate.push_back(*scene_->T_world_sonar.Interpolate(t));
+        keyframes.push_back(Render(estimate.back(), t, i));
+        path.push_back(0.7 * i);
+    }
+    LoopClosureConfig config;
+    config.min_keyframe_gap = 5;
+    config.min_time_gap_s = 0.0;
+    LoopCloser closer(config);
+    // Keyframe 3 has no keyframe 5 older: nothing to try.
+    EXPECT_TRUE(closer.Process(keyframes, estimate, path, 3).empty());
+    // Keyframe 20 is 14 m from keyframe 0: out of the 8 m radius, near 15 (5 older).
+    const auto tried = closer.Process(keyframes, estimate, path, 20);
+    ASSERT_FALSE(tried.empty());
+    for (const LoopCandidate& c : tried) {
+        EXPECT_LE(c.target, 15);
+        EXPECT_LE(c.distance_m, config.search_radius_m);
+    }
+    ASSERT_TRUE(tried.back().accepted) << tried.back().reason;
+    // The estimates are the truth here: the verified pose must stay a true loop (the issue's
+    // bar for a false one is 0.5 m / 2 deg). Measured: 0.11 m, along the tunnel axis, where
+    // two forward-looking scans 3.5 m apart constrain the pose least.
+    const LoopCandidate& loop = tried.back();
+    const Eigen::Isometry3d error =
+        (estimate[loop.target].inverse() * estimate[20]).inverse() * loop.T_target_query;
+    EXPECT_LT(error.translation().norm(), 0.25);
+    EXPECT_LT(Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, 1.0);
+    // Its neighbour in the same region is not tried again.
+    EXPECT_TRUE(closer.Process(keyframes, estimate, path, 19).empty());
+}
+
+}  // namespace
+}  // namespace sonarmap::backend
