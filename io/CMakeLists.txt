@@ -2,6 +2,6 @@
 sonarmap_component(io
     SOURCES atomic_file.cpp text.cpp csv.cpp png.cpp
             ply_format.cpp ply_elements.cpp ply.cpp ply_writer.cpp tum.cpp
-            dataset_yaml.cpp dataset.cpp dataset_writer.cpp
+            dataset_yaml.cpp dataset.cpp dataset_writer.cpp mesh_writers.cpp
     PUBLIC_DEPS sonarmap::core
     PRIVATE_DEPS yaml-cpp PNG::PNG)

@@ -1,0 +1,221 @@
+// SonarVolume: surfaces land where the truth is, ghosts leave no surface, submaps follow moved
+// poses, .vdb round trips, bad input is refused with a clear message.
+#include "volume/sonar_volume.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+#include "synthetic_scans.hpp"
+
+namespace sonarmap::volume {
+namespace {
+
+using testing::LookAt;
+using testing::MakeRaycaster;
+using testing::RenderScan;
+
+SonarVolume MakeVolume(const VolumeConfig& config = {}) {
+    Result<SonarVolume> v = SonarVolume::Create(config, SensorModel::Sonar3D15Navigation());
+    EXPECT_TRUE(v.ok()) << v.status().ToString();
+    return std::move(v).value();
+}
+
+// Largest and mean distance of the mesh vertices to the true mesh.
+struct Distances {
+    double mean = 0.0, max = 0.0;
+};
+Distances MeshDistances(const TriangleMesh& mesh, const Raycaster& truth) {
+    Distances d;
+    for (const Eigen::Vector3f& v : mesh.vertices) {
+        const double e = truth.ClosestPoint(v, 5.0f).distance_m;
+        d.mean += e / mesh.vertices.size();
+        d.max = std::max(d.max, e);
+    }
+    return d;
+}
+
+TEST(SonarVolume, PlaneSeenFromSeveralPosesIsMeshedWithinAVoxel) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const TriangleMesh wall = testing::WallMesh(6.0, 6.0);
+    const Raycaster truth = MakeRaycaster(wall);
+    SonarVolume volume = MakeVolume();
+    int index = 0;
+    for (double y : {-1.0, 0.0, 1.0}) {
+        for (double z : {-0.5, 0.5}) {
+            const Eigen::Isometry3d T = LookAt({0.0, y, z}, {6.0, 0.3 * y, 0.0});
+            ASSERT_TRUE(volume.Integrate(RenderScan(truth, sensor, T, index), T, index).ok());
+            ++index;
+        }
+    }
+    const TriangleMesh mesh = volume.ExtractMesh();
+    ASSERT_GT(mesh.vertices.size(), 1000u);
+    const Distances d = MeshDistances(mesh, truth);
+    EXPECT_LT(d.max, 0.10);  // one voxel
+    EXPECT_LT(d.mean, 0.02);
+    ASSERT_EQ(mesh.vertex_attributes.count("confidence"), 1u);
+    for (float c : mesh.vertex_attributes.at("confidence")) {
+        EXPECT_GT(c, 0.0f);
+        EXPECT_LE(c, 1.0f);
+    }
+    // Faces look back at the sonar (normals towards -x, where it was).
+    double nx = 0.0;
+    for (size_t i = 0; i < mesh.triangles.size(); ++i) nx += mesh.TriangleNormal(i).x();
+    EXPECT_LT(nx, 0.0);
+}
+
+TEST(SonarVolume, SphereSeenFromSeveralPosesIsMeshedWithinAVoxel) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Eigen::Vector3d centre(0.0, 0.0, 0.0);
+    const Raycaster truth = MakeRaycaster(testing::SphereMesh(centre, 1.5));
+    SonarVolume volume = MakeVolume();
+    for (int i = 0; i < 8; ++i) {
+        const double a = 2.0 * M_PI * i / 8;
+        const Eigen::Vector3d p(6.0 * std::cos(a), 6.0 * std::sin(a), (i % 2 ? 1.0 : -1.0));
+        const Eigen::Isometry3d T = LookAt(p, centre);
+        ASSERT_TRUE(volume.Integrate(RenderScan(truth, sensor, T, i), T).ok());
+    }
+    const TriangleMesh mesh = volume.ExtractMesh();
+    ASSERT_GT(mesh.vertices.size(), 1000u);
+    const Distances d = MeshDistances(mesh, truth);
+    EXPECT_LT(d.max, 0.10);
+    EXPECT_LT(d.mean, 0.02);
+}
+
+// A patch of ghost echoes at 4 m in front of a wall at 8 m, seen once; later scans from the
+// same place see the wall through it.
+TEST(SonarVolume, GhostSeenOnceAndSeenThroughLeavesNoSurface) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Raycaster truth = MakeRaycaster(testing::WallMesh(8.0, 8.0));
+    VolumeConfig config;
+    config.raycast_validation = false;  // the volumetric mechanism alone
+    SonarVolume volume = MakeVolume(config);
+    const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    Scan ghost = RenderScan(truth, sensor, T, 0);
+    for (int py = 24; py < 40; ++py) {
+        for (int px = 110; px < 146; ++px) ghost.range.at(px, py) = 4.0f;
+    }
+    ASSERT_TRUE(volume.Integrate(ghost, T).ok());
+    const auto near_ghost = [](const TriangleMesh& mesh) {
+        int n = 0;
+        for (const Eigen::Vector3f& v : mesh.vertices) n += std::abs(v.x() - 4.0f) < 0.5f;
+        return n;
+    };
+    ASSERT_GT(near_ghost(volume.ExtractMesh()), 50) << "the ghost must first be a surface";
+    for (int i = 1; i <= 10; ++i) {
+        const Eigen::Isometry3d Ti = LookAt({0.0, 0.1 * (i % 3 - 1), 0.1 * (i % 2)}, {8, 0, 0});
+        ASSERT_TRUE(volume.Integrate(RenderScan(truth, sensor, Ti, i), Ti).ok());
+    }
+    const TriangleMesh mesh = volume.ExtractMesh();
+    EXPECT_EQ(near_ghost(mesh), 0);
+    int on_wall = 0;
+    for (const Eigen::Vector3f& v : mesh.vertices) on_wall += std::abs(v.x() - 8.0f) < 0.1f;
+    EXPECT_GT(on_wall, 1000);
+}
+
+// A ghost behind a wall the map already holds is rejected by the raycast validation.
+TEST(SonarVolume, EchoBehindAKnownWallIsSuppressedAndCounted) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Raycaster truth = MakeRaycaster(testing::WallMesh(5.0, 8.0));
+    VolumeConfig config;
+    config.validation_interval_scans = 1;
+    SonarVolume volume = MakeVolume(config);
+    for (int i = 0; i < 6; ++i) {
+        const Eigen::Isometry3d T = LookAt({0.0, 0.1 * i, 0.0}, {5, 0, 0});
+        ASSERT_TRUE(volume.Integrate(RenderScan(truth, sensor, T, i), T).ok());
+    }
+    const Eigen::Isometry3d T = LookAt({0.0, 0.2, 0.0}, {5, 0, 0});
+    Scan ghost = RenderScan(truth, sensor, T, 6);
+    int planted = 0;
+    for (int py = 24; py < 40; ++py) {
+        for (int px = 110; px < 146; ++px, ++planted) ghost.range.at(px, py) = 9.0f;
+    }
+    const Result<ScanStats> stats = volume.Integrate(ghost, T);
+    ASSERT_TRUE(stats.ok());
+    EXPECT_EQ(stats->suppressed_multipath, planted);
+    EXPECT_EQ(volume.Stats().suppressed_multipath, static_cast<size_t>(planted));
+    for (const Eigen::Vector3f& v : volume.ExtractMesh().vertices) EXPECT_LT(v.x(), 6.0f);
+}
+
+TEST(SonarVolume, MovedSubmapIsRefusedWithoutADoubledWall) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Raycaster truth = MakeRaycaster(testing::WallMesh(6.0, 8.0));
+    SonarVolume volume = MakeVolume();
+    const Eigen::Isometry3d T0 = LookAt({0.0, 0.0, 0.0}, {6, 0, 0});
+    const Eigen::Isometry3d T1 = LookAt({0.0, 1.0, 0.0}, {6, 0, 0});
+    ASSERT_TRUE(volume.Integrate(RenderScan(truth, sensor, T0, 0), T0, 0).ok());
+    // Submap 1 is integrated with a pose 0.5 m off in x (odometry drift): a second wall.
+    Eigen::Isometry3d T1_wrong = T1;
+    T1_wrong.translation().x() += 0.5;
+    ASSERT_TRUE(volume.Integrate(RenderScan(truth, sensor, T1, 1), T1_wrong, 1).ok());
+    int doubled = 0;
+    for (const Eigen::Vector3f& v : volume.ExtractMesh().vertices) doubled += v.x() > 6.3f;
+    ASSERT_GT(doubled, 100) << "the wrong pose must first double the wall";
+    ASSERT_TRUE(volume.ReintegrateSubmap(1, T1).ok());
+    const TriangleMesh mesh = volume.ExtractMesh();
+    ASSERT_GT(mesh.vertices.size(), 1000u);
+    EXPECT_LT(MeshDistances(mesh, truth).max, 0.10);
+    ASSERT_TRUE(volume.RemoveSubmap(1).ok());
+    EXPECT_FALSE(volume.RemoveSubmap(1).ok());
+}
+
+TEST(SonarVolume, VdbRoundTripKeepsGridsAndMetadata) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Raycaster truth = MakeRaycaster(testing::WallMesh(5.0, 6.0));
+    VolumeConfig config;
+    config.voxel_size_m = 0.08;
+    SonarVolume volume = MakeVolume(config);
+    const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    ASSERT_TRUE(volume.Integrate(RenderScan(truth, sensor, T, 0), T).ok());
+    const std::string path =
+        ::testing::TempDir() + "/volume_roundtrip_" + std::to_string(::getpid()) + ".vdb";
+    ASSERT_TRUE(volume.Save(path).ok());
+    const Result<SonarVolume> loaded = SonarVolume::Load(path);
+    ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+    EXPECT_DOUBLE_EQ(loaded->config().voxel_size_m, 0.08);
+    EXPECT_EQ(loaded->sensor().width, sensor.width);
+    EXPECT_DOUBLE_EQ(loaded->sensor().beam_width_vertical_deg, sensor.beam_width_vertical_deg);
+    for (double x = 1.0; x < 6.0; x += 0.37) {
+        const Eigen::Vector3d p(x, 0.3, -0.2);
+        EXPECT_EQ(volume.VoxelAt(p).log_odds, loaded->VoxelAt(p).log_odds);
+        EXPECT_EQ(volume.VoxelAt(p).tsdf_m, loaded->VoxelAt(p).tsdf_m);
+    }
+    EXPECT_EQ(volume.ExtractMesh().vertices.size(), loaded->ExtractMesh().vertices.size());
+    std::remove(path.c_str());
+    const Result<SonarVolume> missing = SonarVolume::Load(path);
+    ASSERT_FALSE(missing.ok());
+    EXPECT_NE(missing.status().message().find(path), std::string::npos);
+}
+
+TEST(SonarVolume, BadArgumentsGiveClearErrors) {
+    VolumeConfig config;
+    for (double v : {0.0, -0.1, std::nan("")}) {
+        config.voxel_size_m = v;
+        const Result<SonarVolume> bad =
+            SonarVolume::Create(config, SensorModel::Sonar3D15Navigation());
+        ASSERT_FALSE(bad.ok());
+        EXPECT_NE(bad.status().message().find("voxel size"), std::string::npos);
+    }
+    SonarVolume volume = MakeVolume();
+    Scan scan;
+    scan.index = 7;
+    const Result<ScanStats> empty = volume.Integrate(scan, Eigen::Isometry3d::Identity());
+    ASSERT_FALSE(empty.ok());
+    EXPECT_NE(empty.status().message().find("scan 7: empty scan"), std::string::npos);
+    scan.range = RangeImage(256, 64);
+    Eigen::Isometry3d nan_pose = Eigen::Isometry3d::Identity();
+    nan_pose.translation().x() = std::nan("");
+    const Result<ScanStats> bad_pose = volume.Integrate(scan, nan_pose);
+    ASSERT_FALSE(bad_pose.ok());
+    EXPECT_NE(bad_pose.status().message().find("pose"), std::string::npos);
+    scan.range = RangeImage(10, 10);
+    EXPECT_FALSE(volume.Integrate(scan, Eigen::Isometry3d::Identity()).ok());
+    EXPECT_EQ(volume.Stats().scans, 0u);
+}
+
+}  // namespace
+}  // namespace sonarmap::volume

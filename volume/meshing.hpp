@@ -1,0 +1,35 @@
+// Surface extraction from the TSDF: the zero crossing (OpenVDB volumeToMesh, adaptivity 0: one
+// vertex per voxel cell, placed at the mean of the cell's edge crossings), gated by weight and
+// occupancy, with a per-vertex confidence.
+//
+// A vertex in the cell whose 8 corner voxels are c_1..c_8 is kept when every corner has TSDF
+// weight >= min_weight (the crossing is between observed voxels, not at the edge of the
+// observed band) and, with occupancy gating, max_k L(c_k) >= min_log_odds (the occupancy grid
+// agrees that something is there: ghosts that later views saw through fail this). A triangle is
+// kept when its three vertices are. Confidence (Eq. 6):
+//   confidence = (1 - exp(-W_min / W_c)) * sigmoid(L_max)
+// with W_min the smallest corner weight, W_c = confidence_weight.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+
+#include "core/triangle_mesh.hpp"
+
+namespace sonarmap::volume {
+
+struct MeshOptions {
+    double min_weight = 0.5;          // TSDF weight every cell corner needs
+    bool gate_occupancy = true;       // require occupancy support (Eq. above)
+    double min_log_odds = 0.0;        // p = 0.5
+    double confidence_weight = 10.0;  // W_c of Eq. (6)
+    // Only this world box (min, max corners), e.g. around the sonar for raycast validation.
+    std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> region;
+};
+
+struct Grids;
+
+// Thread-safe for concurrent readers of `grids`; parallel in the calling TBB arena.
+TriangleMesh ExtractMeshFromGrids(const Grids& grids, const MeshOptions& options);
+
+}  // namespace sonarmap::volume
