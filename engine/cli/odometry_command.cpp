@@ -1,0 +1,158 @@
+// sonarmap odometry DATASET --out DIR [--prior none|vio] [--depth on|off] [--sonar on|off]
+//                   [--config FILE.yaml] [--quiet]
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "engine/cli/commands.hpp"
+#include "engine/cli/progress.hpp"
+#include "engine/odometry_run.hpp"
+#include "engine/trajectory_metrics.hpp"
+#include "frontend/config.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv.hpp"
+#include "io/dataset.hpp"
+#include "io/tum.hpp"
+
+namespace sonarmap::cli {
+namespace {
+
+struct OdometryArgs {
+    std::string dataset;
+    std::string out_dir;
+    std::string prior = "none";
+    std::string depth = "off";
+    std::string sonar = "on";
+    std::string config_file;
+    bool quiet = false;
+};
+
+int Fail(const Status& status) {
+    std::fprintf(stderr, "sonarmap odometry: %s\n", status.ToString().c_str());
+    return kExitBadInput;
+}
+
+std::string Num(double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%.9g", v);
+    return buffer;
+}
+
+Status WriteKeyframes(const std::string& path, const std::vector<frontend::Keyframe>& keyframes) {
+    std::vector<std::vector<std::string>> rows;
+    for (const frontend::Keyframe& k : keyframes) {
+        const Eigen::Vector3d t = k.T_world_sonar.translation();
+        Eigen::Quaterniond q(k.T_world_sonar.rotation());
+        if (q.w() < 0.0) q.coeffs() *= -1.0;
+        rows.push_back({std::to_string(k.scan_index), Num(k.stamp_s), Num(t.x()), Num(t.y()),
+                        Num(t.z()), Num(q.x()), Num(q.y()), Num(q.z()), Num(q.w())});
+    }
+    return io::WriteCsv(path, {"index", "timestamp_s", "tx", "ty", "tz", "qx", "qy", "qz", "qw"},
+                        rows);
+}
+
+int RunOdometryCommand(const OdometryArgs& args) {
+    frontend::OdometryConfig config;
+    if (!args.config_file.empty()) {
+        Result<frontend::OdometryConfig> loaded = frontend::LoadOdometryConfig(args.config_file);
+        if (!loaded.ok()) return Fail(loaded.status());
+        config = *loaded;
+    }
+    config.prior.kind =
+        args.prior == "vio" ? frontend::PriorKind::kVio : frontend::PriorKind::kConstantVelocity;
+    config.depth.enabled = args.depth == "on";
+    config.use_sonar = args.sonar == "on";
+    if (!config.use_sonar && config.prior.kind != frontend::PriorKind::kVio) {
+        return Fail(InvalidArgument("--sonar off needs --prior vio (there is nothing else)"));
+    }
+    const Result<io::Dataset> dataset = io::Dataset::Open(args.dataset);
+    if (!dataset.ok()) return Fail(dataset.status());
+    std::error_code ec;
+    std::filesystem::create_directories(args.out_dir, ec);
+    if (ec) return Fail(IoError(args.out_dir + ": " + ec.message()));
+
+    Progress progress("scans", ProgressWanted(args.quiet));
+    Result<engine::OdometryRunResult> run = engine::RunOdometry(
+        *dataset, config, [&](size_t done, size_t total) { progress.Update(done, total); });
+    progress.Finish();
+    if (!run.ok()) return Fail(run.status());
+    const engine::OdometryRunSummary& s = run->summary;
+
+    nlohmann::json j;
+    j["dataset"] = args.dataset;
+    j["prior"] = args.prior;
+    j["depth"] = args.depth;
+    j["sonar"] = args.sonar;
+    j["scans"] = s.scans;
+    j["registered"] = s.registered;
+    j["skipped"] = s.skipped;
+    j["fallbacks"] = s.fallbacks;
+    j["keyframes"] = s.keyframes;
+    j["mean_icp_iterations"] = s.mean_iterations;
+    j["mean_points_per_scan"] = s.mean_points;
+    j["final_threshold_m"] = s.final_threshold_m;
+    j["odometry_s"] = s.odometry_s;
+    j["wall_s"] = s.wall_s;
+    j["scans_per_s"] = s.scans_per_s;
+    if (dataset->info().groundtruth) {
+        const Result<Trajectory> gt = dataset->LoadGroundTruth();
+        if (!gt.ok()) return Fail(gt.status());
+        const auto metrics = engine::EvaluateTrajectory(run->T_world_sonar, *gt);
+        if (metrics.ok()) {
+            nlohmann::json m;
+            m["path_length_m"] = metrics->path_length_m;
+            m["rte_percent"] = metrics->rte_percent;
+            m["rte_percent_by_length"] = metrics->rte_percent_by_length;
+            m["ate_rmse_m"] = metrics->ate_rmse_m;
+            m["ate_anchored_rmse_m"] = metrics->ate_anchored_rmse_m;
+            m["z_rmse_m"] = metrics->z_rmse_m;
+            m["end_point_error_m"] = metrics->end_point_error_m;
+            j["groundtruth"] = m;
+        }
+    }
+    const std::string out = args.out_dir + "/";
+    Status written = io::WriteTum(out + "odometry.tum", run->T_world_sonar);
+    if (written.ok()) written = WriteKeyframes(out + "keyframes.csv", run->keyframes);
+    if (written.ok()) written = io::WriteFileAtomically(out + "report.json", j.dump(2) + "\n");
+    if (!written.ok()) return Fail(written);
+    std::printf(
+        "odometry of %zu scans (%zu registered, %zu skipped, %zu VIO fallbacks)\n"
+        "  %.1f scans/s, %.1f points/scan, %.2f ICP iterations, threshold %.3f m\n",
+        s.scans, s.registered, s.skipped, s.fallbacks, s.scans_per_s, s.mean_points,
+        s.mean_iterations, s.final_threshold_m);
+    if (j.contains("groundtruth")) {
+        std::printf("  RTE %.3f %%, ATE %.3f m, z RMSE %.3f m over %.1f m\n",
+                    j["groundtruth"]["rte_percent"].get<double>(),
+                    j["groundtruth"]["ate_rmse_m"].get<double>(),
+                    j["groundtruth"]["z_rmse_m"].get<double>(),
+                    j["groundtruth"]["path_length_m"].get<double>());
+    }
+    return kExitOk;
+}
+
+}  // namespace
+
+void AddOdometryCommand(CLI::App& app, CommandList* commands) {
+    auto args = std::make_shared<OdometryArgs>();
+    CLI::App* sub = app.add_subcommand(
+        "odometry", "Sonar odometry (ICP with motion priors and depth) over a dataset folder");
+    sub->add_option("dataset", args->dataset, "Dataset folder")->required();
+    sub->add_option("--out", args->out_dir, "Folder for odometry.tum, keyframes.csv, report.json")
+        ->required();
+    sub->add_option("--prior", args->prior, "Motion prior: none (constant velocity) or vio")
+        ->check(CLI::IsMember({"none", "vio"}))
+        ->capture_default_str();
+    sub->add_option("--depth", args->depth, "Pressure-depth constraint on z")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
+    sub->add_option("--sonar", args->sonar, "off: poses from the VIO prior alone (a baseline)")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
+    sub->add_option("--config", args->config_file, "Odometry config YAML (docs/odometry.md)");
+    sub->add_flag("--quiet", args->quiet, "No progress line");
+    commands->emplace_back(sub, [args] { return RunOdometryCommand(*args); });
+}
+
+}  // namespace sonarmap::cli

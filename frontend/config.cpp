@@ -1,0 +1,168 @@
+#include "frontend/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <sstream>
+
+namespace sonarmap::frontend {
+namespace {
+
+bool Fail(std::string* why, const std::string& message) {
+    if (why != nullptr) *why = message;
+    return false;
+}
+
+bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+// One settable key: parses the YAML scalar into the config member, false on a bad type.
+using Setter = std::function<bool(const YAML::Node&, OdometryConfig*)>;
+
+template <typename T, typename Member>
+Setter Set(Member member) {
+    return [member](const YAML::Node& node, OdometryConfig* config) {
+        T value{};
+        if (!node.IsScalar() || !YAML::convert<T>::decode(node, value)) return false;
+        member(config) = value;
+        return true;
+    };
+}
+
+#define SONARMAP_KEY(section, field, type)                                           \
+    {                                                                                \
+#section "." #field,                                                         \
+            Set < type>([](OdometryConfig* c) -> type& { return c->section.field; }) \
+    }
+
+const std::map<std::string, Setter>& Keys() {
+    static const std::map<std::string, Setter> keys = {
+        SONARMAP_KEY(preprocess, range_min_m, double),
+        SONARMAP_KEY(preprocess, range_max_m, double),
+        SONARMAP_KEY(preprocess, min_neighbours, int),
+        SONARMAP_KEY(preprocess, neighbour_tolerance_m, double),
+        SONARMAP_KEY(preprocess, neighbour_tolerance_ratio, double),
+        SONARMAP_KEY(map, voxel_size_m, double),
+        SONARMAP_KEY(map, max_points_per_voxel, int),
+        SONARMAP_KEY(map, max_distance_m, double),
+        SONARMAP_KEY(registration, max_iterations, int),
+        SONARMAP_KEY(registration, convergence_step, double),
+        SONARMAP_KEY(registration, min_points, int),
+        SONARMAP_KEY(registration, min_correspondences, int),
+        SONARMAP_KEY(threshold, initial_threshold_m, double),
+        SONARMAP_KEY(threshold, min_motion_m, double),
+        SONARMAP_KEY(threshold, min_threshold_m, double),
+        SONARMAP_KEY(prior, nearest_sample, bool),
+        SONARMAP_KEY(prior, max_gap_s, double),
+        SONARMAP_KEY(prior, max_speed_m_s, double),
+        SONARMAP_KEY(prior, max_rate_deg_s, double),
+        SONARMAP_KEY(depth, enabled, bool),
+        SONARMAP_KEY(depth, weight, double),
+        SONARMAP_KEY(depth, prior_only_gain, double),
+        SONARMAP_KEY(keyframes, distance_m, double),
+        SONARMAP_KEY(keyframes, rotation_deg, double),
+        SONARMAP_KEY(keyframes, interval_s, double),
+    };
+    return keys;
+}
+
+#undef SONARMAP_KEY
+
+}  // namespace
+
+bool OdometryConfig::IsValid(std::string* why) const {
+    const PreprocessConfig& p = preprocess;
+    if (!(std::isfinite(p.range_min_m) && p.range_min_m >= 0.0)) {
+        return Fail(why, "preprocess.range_min_m must be >= 0");
+    }
+    if (!(std::isfinite(p.range_max_m) && p.range_max_m > p.range_min_m)) {
+        return Fail(why, "preprocess.range_max_m must be > preprocess.range_min_m");
+    }
+    if (p.min_neighbours < 0 || p.min_neighbours > 8) {
+        return Fail(why, "preprocess.min_neighbours must be in [0, 8]");
+    }
+    if (!(std::isfinite(p.neighbour_tolerance_m) && p.neighbour_tolerance_m >= 0.0) ||
+        !(std::isfinite(p.neighbour_tolerance_ratio) && p.neighbour_tolerance_ratio >= 0.0)) {
+        return Fail(why, "preprocess.neighbour_tolerance_* must be >= 0");
+    }
+    if (!Positive(map.voxel_size_m)) return Fail(why, "map.voxel_size_m must be > 0");
+    if (map.max_points_per_voxel < 1) return Fail(why, "map.max_points_per_voxel must be >= 1");
+    if (!(Positive(map.max_distance_m) && map.max_distance_m > map.voxel_size_m)) {
+        return Fail(why, "map.max_distance_m must be > map.voxel_size_m");
+    }
+    if (registration.max_iterations < 1) {
+        return Fail(why, "registration.max_iterations must be >= 1");
+    }
+    if (!Positive(registration.convergence_step)) {
+        return Fail(why, "registration.convergence_step must be > 0");
+    }
+    if (registration.min_points < 6 || registration.min_correspondences < 6) {
+        return Fail(why, "registration.min_points and min_correspondences must be >= 6");
+    }
+    if (!Positive(threshold.initial_threshold_m)) {
+        return Fail(why, "threshold.initial_threshold_m must be > 0");
+    }
+    if (!(std::isfinite(threshold.min_motion_m) && threshold.min_motion_m >= 0.0)) {
+        return Fail(why, "threshold.min_motion_m must be >= 0");
+    }
+    if (!Positive(threshold.min_threshold_m)) {
+        return Fail(why, "threshold.min_threshold_m must be > 0");
+    }
+    if (!Positive(prior.max_gap_s) || !Positive(prior.max_speed_m_s) ||
+        !Positive(prior.max_rate_deg_s)) {
+        return Fail(why, "prior.max_gap_s, max_speed_m_s and max_rate_deg_s must be > 0");
+    }
+    if (!(std::isfinite(depth.weight) && depth.weight >= 0.0)) {
+        return Fail(why, "depth.weight must be >= 0");
+    }
+    if (!(depth.prior_only_gain >= 0.0 && depth.prior_only_gain <= 1.0)) {
+        return Fail(why, "depth.prior_only_gain must be in [0, 1]");
+    }
+    if (!Positive(keyframes.distance_m) || !Positive(keyframes.rotation_deg) ||
+        !Positive(keyframes.interval_s)) {
+        return Fail(why, "keyframes.distance_m, rotation_deg and interval_s must be > 0");
+    }
+    return true;
+}
+
+Result<OdometryConfig> LoadOdometryConfig(const std::string& path) {
+    YAML::Node root;
+    try {
+        root = YAML::LoadFile(path);
+    } catch (const YAML::BadFile&) {
+        return NotFound(path + ": cannot read the odometry config");
+    } catch (const YAML::Exception& e) {
+        return ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    OdometryConfig config;
+    if (root.IsNull()) return config;
+    if (!root.IsMap()) return ParseError(path + ": the odometry config must be a YAML map");
+    for (const auto& section : root) {
+        const std::string section_name = section.first.as<std::string>();
+        if (section_name == "use_sonar") {
+            bool value = true;
+            if (!section.second.IsScalar() || !YAML::convert<bool>::decode(section.second, value)) {
+                return ParseError(path + ": key 'use_sonar': expected true or false");
+            }
+            config.use_sonar = value;
+            continue;
+        }
+        if (!section.second.IsMap()) {
+            return ParseError(path + ": key '" + section_name + "': unknown key or not a map");
+        }
+        for (const auto& entry : section.second) {
+            const std::string key = section_name + "." + entry.first.as<std::string>();
+            const auto it = Keys().find(key);
+            if (it == Keys().end()) return ParseError(path + ": unknown key '" + key + "'");
+            if (!it->second(entry.second, &config)) {
+                return ParseError(path + ": key '" + key + "': bad value");
+            }
+        }
+    }
+    std::string why;
+    if (!config.IsValid(&why)) return InvalidArgument(path + ": " + why);
+    return config;
+}
+
+}  // namespace sonarmap::frontend

@@ -1,0 +1,37 @@
+// Keyframe selection: a scan becomes a keyframe when the sonar has travelled distance_m,
+// turned rotation_deg or spent interval_s since the last keyframe. The keyframe keeps the
+// preprocessed scan (sonar frame) for the back end (loop closure, submaps).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <vector>
+
+#include "frontend/config.hpp"
+
+namespace sonarmap::frontend {
+
+struct Keyframe {
+    int scan_index = 0;
+    double stamp_s = 0.0;
+    Eigen::Isometry3d T_world_sonar = Eigen::Isometry3d::Identity();
+    std::vector<Eigen::Vector3f> points_sonar;  // the preprocessed scan (float: memory)
+};
+
+class KeyframeSelector {
+  public:
+    explicit KeyframeSelector(const KeyframeConfig& config) : config_(config) {}
+
+    // Whether a scan at this pose and time should become a keyframe (the first always does).
+    bool IsKeyframe(const Eigen::Isometry3d& T_world_sonar, double stamp_s) const;
+    // Records that a keyframe was taken here.
+    void Accept(const Eigen::Isometry3d& T_world_sonar, double stamp_s);
+
+  private:
+    KeyframeConfig config_;
+    std::optional<Eigen::Isometry3d> last_pose_;
+    double last_stamp_s_ = 0.0;
+};
+
+}  // namespace sonarmap::frontend

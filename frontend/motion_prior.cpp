@@ -1,0 +1,69 @@
+#include "frontend/motion_prior.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace sonarmap::frontend {
+
+Eigen::Isometry3d ConstantVelocityPrediction(const Eigen::Isometry3d& T_world_sonar_nm2,
+                                             const Eigen::Isometry3d& T_world_sonar_nm1) {
+    return T_world_sonar_nm1 * (T_world_sonar_nm2.inverse() * T_world_sonar_nm1);  // Eq. (8)
+}
+
+VioPrior::VioPrior(Trajectory T_odom_camera, const Eigen::Isometry3d& T_sonar_camera,
+                   const MotionPriorConfig& config)
+    : T_odom_camera_(std::move(T_odom_camera)), T_sonar_camera_(T_sonar_camera), config_(config) {}
+
+std::optional<Eigen::Isometry3d> VioPrior::CameraAt(double stamp_s) const {
+    if (T_odom_camera_.empty()) return std::nullopt;
+    if (config_.nearest_sample) return T_odom_camera_.Nearest(stamp_s, config_.max_gap_s);
+    return T_odom_camera_.Interpolate(stamp_s, config_.max_gap_s);
+}
+
+// Whether two consecutive VIO samples around [from_s, to_s] are more than max_gap_s apart.
+bool VioPrior::HasGap(double from_s, double to_s) const {
+    const auto& poses = T_odom_camera_.poses();
+    if (poses.empty() || from_s < poses.front().stamp_s - config_.max_gap_s ||
+        to_s > poses.back().stamp_s + config_.max_gap_s) {
+        return true;
+    }
+    auto less = [](const StampedPose& p, double t) { return p.stamp_s < t; };
+    auto first = std::lower_bound(poses.begin(), poses.end(), from_s, less);
+    auto last = std::lower_bound(poses.begin(), poses.end(), to_s, less);
+    if (first != poses.begin()) --first;
+    if (last == poses.end()) --last;
+    for (auto it = first; it != last; ++it) {
+        if ((it + 1)->stamp_s - it->stamp_s > config_.max_gap_s) return true;
+    }
+    return false;
+}
+
+std::optional<Eigen::Isometry3d> VioPrior::SonarPoseAt(double stamp_s) const {
+    const auto T_odom_camera = CameraAt(stamp_s);
+    if (!T_odom_camera) return std::nullopt;
+    return T_sonar_camera_ * *T_odom_camera * T_sonar_camera_.inverse();  // Eq. (9)
+}
+
+std::optional<Eigen::Isometry3d> VioPrior::OdomSonarAt(double stamp_s) const {
+    const auto T_odom_camera = CameraAt(stamp_s);
+    if (!T_odom_camera) return std::nullopt;
+    return *T_odom_camera * T_sonar_camera_.inverse();
+}
+
+std::optional<Eigen::Isometry3d> VioPrior::Increment(double prev_stamp_s, double stamp_s) const {
+    if (!(stamp_s > prev_stamp_s) || HasGap(prev_stamp_s, stamp_s)) return std::nullopt;
+    const auto a = SonarPoseAt(prev_stamp_s);
+    const auto b = SonarPoseAt(stamp_s);
+    if (!a || !b) return std::nullopt;
+    const Eigen::Isometry3d delta = a->inverse() * *b;  // Eq. (10)
+    const double dt = stamp_s - prev_stamp_s;
+    const double angle_deg = Eigen::AngleAxisd(delta.rotation()).angle() * 180.0 / M_PI;
+    if (!delta.matrix().allFinite() || delta.translation().norm() > config_.max_speed_m_s * dt ||
+        angle_deg > config_.max_rate_deg_s * dt) {
+        return std::nullopt;
+    }
+    return delta;
+}
+
+}  // namespace sonarmap::frontend

@@ -1,0 +1,110 @@
+#include "frontend/odometry.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "frontend/motion_prior.hpp"
+#include "frontend/preprocess.hpp"
+#include "frontend/registration.hpp"
+
+namespace sonarmap::frontend {
+namespace {
+
+// Products of poses lose orthonormality slowly; re-project the rotation onto SO(3).
+Eigen::Isometry3d Orthonormalized(Eigen::Isometry3d T) {
+    T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
+    return T;
+}
+
+}  // namespace
+
+Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
+                   const Eigen::Isometry3d& T_world_sonar_first)
+    : config_(config),
+      sensor_(sensor),
+      T_world_sonar_first_(T_world_sonar_first),
+      map_(config.map.voxel_size_m, config.map.max_distance_m, config.map.max_points_per_voxel),
+      threshold_(config.threshold, config.preprocess.range_max_m),
+      keyframe_selector_(config.keyframes) {}
+
+Eigen::Isometry3d Odometry::Predict(const std::optional<Eigen::Isometry3d>& vio_increment) const {
+    if (poses_.empty()) return T_world_sonar_first_;
+    if (vio_increment) return poses_.back() * *vio_increment;  // Eq. (10)
+    if (poses_.size() < 2) return poses_.back();
+    return ConstantVelocityPrediction(poses_[poses_.size() - 2], poses_.back());  // Eq. (8)
+}
+
+Result<OdometryStep> Odometry::Register(const Scan& scan,
+                                        const std::optional<Eigen::Isometry3d>& vio_increment,
+                                        const std::optional<double>& z_world_depth_m) {
+    if (!std::isfinite(scan.stamp_s) || (scans_ > 0 && !(scan.stamp_s > last_stamp_s_))) {
+        return InvalidArgument("scan " + std::to_string(scan.index) + ": stamp " +
+                               std::to_string(scan.stamp_s) + " is not after the previous " +
+                               std::to_string(last_stamp_s_));
+    }
+    if (vio_increment && !IsValidPose(*vio_increment)) {
+        return InvalidArgument("scan " + std::to_string(scan.index) +
+                               ": the VIO increment is not a finite rigid motion");
+    }
+    OdometryStep step;
+    const std::vector<Eigen::Vector3d> points = Preprocess(scan, sensor_, config_.preprocess);
+    step.points = static_cast<int>(points.size());
+    const Eigen::Isometry3d T_pred = Predict(vio_increment);
+    step.used_vio = vio_increment.has_value() && !poses_.empty();
+    step.fallback =
+        config_.prior.kind == PriorKind::kVio && !vio_increment.has_value() && !poses_.empty();
+    step.threshold_m = threshold_.ThresholdM();
+    const bool use_depth =
+        config_.depth.enabled && z_world_depth_m.has_value() && std::isfinite(*z_world_depth_m);
+    const bool enough_points = step.points >= config_.registration.min_points;
+
+    step.T_world_sonar = T_pred;
+    if (config_.use_sonar && enough_points && !map_.empty()) {
+        std::optional<DepthObservation> depth;
+        if (use_depth) depth = DepthObservation{*z_world_depth_m, config_.depth.weight};
+        const RegistrationResult reg =
+            RegisterScan(points, map_, T_pred, threshold_.MaxCorrespondenceM(),
+                         threshold_.KernelM(), config_.registration, depth);
+        step.iterations = reg.iterations;
+        step.correspondences = reg.correspondences;
+        if (reg.correspondences >= config_.registration.min_correspondences &&
+            IsValidPose(reg.T_world_sonar)) {
+            step.T_world_sonar = reg.T_world_sonar;
+            step.registered = true;
+            threshold_.UpdateModelDeviation(T_pred.inverse() * reg.T_world_sonar);
+        }
+    }
+    const bool first = poses_.empty();
+    if (use_depth && !first && (!step.registered || config_.depth.weight <= 0.0)) {
+        // No depth residual in the registration: low-pass z towards the depth reading.
+        double& z = step.T_world_sonar.translation().z();
+        z += config_.depth.prior_only_gain * (*z_world_depth_m - z);
+    }
+    step.skipped = config_.use_sonar && !first && !step.registered;
+    step.T_world_sonar = Orthonormalized(step.T_world_sonar);
+
+    if (config_.use_sonar && enough_points) {
+        std::vector<Eigen::Vector3d> map_points =
+            VoxelDownsample(points, 0.5 * config_.map.voxel_size_m);
+        for (Eigen::Vector3d& p : map_points) p = step.T_world_sonar * p;
+        map_.Update(map_points, step.T_world_sonar.translation());
+    }
+    if (keyframe_selector_.IsKeyframe(step.T_world_sonar, scan.stamp_s)) {
+        keyframe_selector_.Accept(step.T_world_sonar, scan.stamp_s);
+        Keyframe keyframe;
+        keyframe.scan_index = scan.index;
+        keyframe.stamp_s = scan.stamp_s;
+        keyframe.T_world_sonar = step.T_world_sonar;
+        keyframe.points_sonar.reserve(points.size());
+        for (const Eigen::Vector3d& p : points) keyframe.points_sonar.push_back(p.cast<float>());
+        keyframes_.push_back(std::move(keyframe));
+        step.keyframe = true;
+    }
+    poses_.push_back(step.T_world_sonar);
+    if (poses_.size() > 2) poses_.erase(poses_.begin());
+    last_stamp_s_ = scan.stamp_s;
+    ++scans_;
+    return step;
+}
+
+}  // namespace sonarmap::frontend

@@ -1,0 +1,67 @@
+// Sonar odometry, one scan at a time: preprocess, predict (VIO increment or constant
+// velocity), register against the local map with the adaptive threshold and the optional
+// depth residual, update the map and the threshold, select keyframes. A thin class composing
+// preprocess, motion_prior, registration, adaptive_threshold, voxel_hash_map and keyframes.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <vector>
+
+#include "core/scan.hpp"
+#include "core/sensor_model.hpp"
+#include "core/status.hpp"
+#include "frontend/adaptive_threshold.hpp"
+#include "frontend/config.hpp"
+#include "frontend/keyframes.hpp"
+#include "frontend/voxel_hash_map.hpp"
+
+namespace sonarmap::frontend {
+
+struct OdometryStep {
+    Eigen::Isometry3d T_world_sonar = Eigen::Isometry3d::Identity();
+    bool registered = false;  // ICP ran and its result is the pose
+    bool skipped = false;     // too few points or correspondences: the pose is the prediction
+    bool used_vio = false;    // the prediction came from the VIO increment
+    bool fallback = false;    // VIO prior selected but unavailable here: constant velocity used
+    bool keyframe = false;
+    int points = 0;  // preprocessed source points
+    int iterations = 0;
+    int correspondences = 0;
+    double threshold_m = 0.0;  // sigma of the adaptive threshold used for this scan
+};
+
+class Odometry {
+  public:
+    // `T_world_sonar_first` is the pose given to the first scan (the world frame's anchor).
+    Odometry(const OdometryConfig& config, const SensorModel& sensor,
+             const Eigen::Isometry3d& T_world_sonar_first = Eigen::Isometry3d::Identity());
+
+    // Registers `scan`. `vio_increment` is T_sonar(n-1)_sonar(n) from VioPrior::Increment (empty:
+    // constant velocity); `z_world_depth_m` the sonar's z from the depth sensor (used when
+    // config.depth.enabled). A stamp not after the previous scan's is an InvalidArgument.
+    [[nodiscard]] Result<OdometryStep> Register(
+        const Scan& scan, const std::optional<Eigen::Isometry3d>& vio_increment,
+        const std::optional<double>& z_world_depth_m);
+
+    const std::vector<Keyframe>& keyframes() const { return keyframes_; }
+    const VoxelHashMap& local_map() const { return map_; }
+    double ThresholdM() const { return threshold_.ThresholdM(); }
+    size_t ScanCount() const { return scans_; }
+
+  private:
+    Eigen::Isometry3d Predict(const std::optional<Eigen::Isometry3d>& vio_increment) const;
+
+    OdometryConfig config_;
+    SensorModel sensor_;
+    Eigen::Isometry3d T_world_sonar_first_;
+    VoxelHashMap map_;
+    AdaptiveThreshold threshold_;
+    KeyframeSelector keyframe_selector_;
+    std::vector<Keyframe> keyframes_;
+    std::vector<Eigen::Isometry3d> poses_;  // the last two, T_world_sonar
+    double last_stamp_s_ = 0.0;
+    size_t scans_ = 0;
+};
+
+}  // namespace sonarmap::frontend

@@ -1,0 +1,71 @@
+#include "frontend/preprocess.hpp"
+
+#include <cmath>
+#include <unordered_set>
+
+#include "frontend/voxel_hash_map.hpp"
+
+namespace sonarmap::frontend {
+namespace {
+
+bool InRange(double range_m, const PreprocessConfig& config) {
+    return std::isfinite(range_m) && range_m >= config.range_min_m && range_m <= config.range_max_m;
+}
+
+}  // namespace
+
+// Neighbourhood test: pixel (px, py) with range r survives when at least min_neighbours of its
+// 8 neighbours q hold a return with |r_q - r| <= tol_m + tol_ratio * r.
+std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sensor,
+                                        const PreprocessConfig& config) {
+    std::vector<Eigen::Vector3d> points;
+    if (!scan.range.empty()) {
+        const RangeImage& image = scan.range;
+        points.reserve(image.range_m.size() / 2);
+        // Directions are the same for every scan of a sensor, but computing them here keeps the
+        // function stateless; the cost is ~2 trig pairs per return.
+        for (int py = 0; py < image.height; ++py) {
+            for (int px = 0; px < image.width; ++px) {
+                const double r = image.at(px, py);
+                if (!InRange(r, config)) continue;
+                const double tolerance_m =
+                    config.neighbour_tolerance_m + config.neighbour_tolerance_ratio * r;
+                int neighbours = 0;
+                for (int dy = -1; dy <= 1 && neighbours < config.min_neighbours; ++dy) {
+                    const int qy = py + dy;
+                    if (qy < 0 || qy >= image.height) continue;
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int qx = px + dx;
+                        if ((dx == 0 && dy == 0) || qx < 0 || qx >= image.width) continue;
+                        const double rq = image.at(qx, qy);
+                        if (rq > 0.0 && std::abs(rq - r) <= tolerance_m) ++neighbours;
+                    }
+                }
+                if (neighbours < config.min_neighbours) continue;
+                points.push_back(sensor.PixelToPoint(px, py, r));
+            }
+        }
+        return points;
+    }
+    points.reserve(scan.points.size());
+    for (const Eigen::Vector3f& p : scan.points) {
+        const Eigen::Vector3d p_sonar = p.cast<double>();
+        if (!p_sonar.allFinite() || !InRange(p_sonar.norm(), config)) continue;
+        points.push_back(p_sonar);
+    }
+    return points;
+}
+
+std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
+                                             double voxel_m) {
+    std::unordered_set<Voxel, VoxelHash> seen;
+    seen.reserve(points.size());
+    std::vector<Eigen::Vector3d> kept;
+    kept.reserve(points.size());
+    for (const Eigen::Vector3d& p : points) {
+        if (seen.insert(ToVoxel(p, voxel_m)).second) kept.push_back(p);
+    }
+    return kept;
+}
+
+}  // namespace sonarmap::frontend

@@ -1,0 +1,143 @@
+#include "frontend/voxel_hash_map.hpp"
+
+#include <limits>
+
+namespace sonarmap::frontend {
+
+VoxelHashMap::VoxelHashMap(double voxel_size_m, double max_distance_m, int max_points_per_voxel)
+    : voxel_m_(voxel_size_m), max_distance_m_(max_distance_m), max_points_(max_points_per_voxel) {
+    Rehash(1 << 16);
+}
+
+std::uint64_t VoxelHashMap::Key(const Voxel& v) {
+    // 21 bits an axis: +-1 M voxels, +-157 km at 0.15 m.
+    constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
+    return ((static_cast<std::uint64_t>(v.x()) & kMask) << 42) |
+           ((static_cast<std::uint64_t>(v.y()) & kMask) << 21) |
+           (static_cast<std::uint64_t>(v.z()) & kMask);
+}
+
+int VoxelHashMap::Find(std::uint64_t key, size_t hash) const {
+    const size_t mask = table_keys_.size() - 1;
+    for (size_t slot = hash & mask;; slot = (slot + 1) & mask) {
+        if (table_keys_[slot] == key) return table_blocks_[slot];
+        if (table_keys_[slot] == kEmpty) return -1;
+    }
+}
+
+void VoxelHashMap::Rehash(size_t table_size) {
+    table_keys_.assign(table_size, kEmpty);
+    table_blocks_.assign(table_size, -1);
+    const size_t mask = table_size - 1;
+    for (size_t b = 0; b < keys_.size(); ++b) {
+        size_t slot = hashes_[b] & mask;
+        while (table_keys_[slot] != kEmpty) slot = (slot + 1) & mask;
+        table_keys_[slot] = keys_[b];
+        table_blocks_[slot] = static_cast<int>(b);
+    }
+}
+
+void VoxelHashMap::Update(const std::vector<Eigen::Vector3d>& points_world,
+                          const Eigen::Vector3d& origin_world) {
+    AddPoints(points_world);
+    RemoveFarAway(origin_world);
+}
+
+void VoxelHashMap::AddPoints(const std::vector<Eigen::Vector3d>& points_world) {
+    for (const Eigen::Vector3d& p : points_world) {
+        const Voxel v = ToVoxel(p, voxel_m_);
+        const std::uint64_t key = Key(v);
+        const size_t hash = VoxelHash{}(v);
+        int block = Find(key, hash);
+        if (block < 0) {
+            if (2 * (keys_.size() + 1) > table_keys_.size()) Rehash(2 * table_keys_.size());
+            block = static_cast<int>(keys_.size());
+            keys_.push_back(key);
+            hashes_.push_back(hash);
+            counts_.push_back(0);
+            points_.resize(points_.size() + static_cast<size_t>(max_points_));
+            const size_t mask = table_keys_.size() - 1;
+            size_t slot = hash & mask;
+            while (table_keys_[slot] != kEmpty) slot = (slot + 1) & mask;
+            table_keys_[slot] = key;
+            table_blocks_[slot] = block;
+        }
+        int& count = counts_[static_cast<size_t>(block)];
+        if (count < max_points_) {
+            points_[static_cast<size_t>(block) * max_points_ + count] = p.cast<float>();
+            ++count;
+        }
+    }
+}
+
+// Compacts the blocks whose first point is within max_distance_m, then rebuilds the table
+// (only when something was removed).
+void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
+    const float max_distance2 = static_cast<float>(max_distance_m_ * max_distance_m_);
+    const Eigen::Vector3f origin = origin_world.cast<float>();
+    size_t kept = 0;
+    const size_t n = keys_.size();
+    const size_t m = static_cast<size_t>(max_points_);
+    for (size_t b = 0; b < n; ++b) {
+        if ((points_[b * m] - origin).squaredNorm() > max_distance2) continue;
+        if (kept != b) {
+            keys_[kept] = keys_[b];
+            hashes_[kept] = hashes_[b];
+            counts_[kept] = counts_[b];
+            for (size_t k = 0; k < m; ++k) points_[kept * m + k] = points_[b * m + k];
+        }
+        ++kept;
+    }
+    if (kept == n) return;
+    keys_.resize(kept);
+    hashes_.resize(kept);
+    counts_.resize(kept);
+    points_.resize(kept * m);
+    Rehash(table_keys_.size());
+}
+
+// Searches the 2 x 2 x 2 voxels nearest to p (its own and, along each axis, the neighbour on
+// the side of the voxel's half that p lies in): every map point within voxel_m / 2 of p is
+// among them, at 8 look-ups instead of 27. Gates beyond voxel_m / 2 are only needed in the
+// first iterations after a poor prediction, where a near-enough neighbour suffices.
+bool VoxelHashMap::ClosestNeighbour(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
+                                    double* distance_m) const {
+    const Eigen::Vector3d scaled = p_world / voxel_m_;
+    const Voxel centre(static_cast<int>(std::floor(scaled.x())),
+                       static_cast<int>(std::floor(scaled.y())),
+                       static_cast<int>(std::floor(scaled.z())));
+    const Voxel side((scaled.x() - centre.x()) < 0.5 ? -1 : 1,
+                     (scaled.y() - centre.y()) < 0.5 ? -1 : 1,
+                     (scaled.z() - centre.z()) < 0.5 ? -1 : 1);
+    const Eigen::Vector3f p = p_world.cast<float>();
+    float best2 = std::numeric_limits<float>::max();
+    const Eigen::Vector3f* best = nullptr;
+    for (int k = 0; k < 8; ++k) {
+        const Voxel v(centre.x() + ((k & 1) ? side.x() : 0), centre.y() + ((k & 2) ? side.y() : 0),
+                      centre.z() + ((k & 4) ? side.z() : 0));
+        const int block = Find(Key(v), VoxelHash{}(v));
+        if (block < 0) continue;
+        const Eigen::Vector3f* q = &points_[static_cast<size_t>(block) * max_points_];
+        const int count = counts_[static_cast<size_t>(block)];
+        for (int i = 0; i < count; ++i) {
+            const float d2 = (q[i] - p).squaredNorm();
+            if (d2 < best2) best2 = d2, best = &q[i];
+        }
+    }
+    if (best == nullptr) return false;
+    *closest = best->cast<double>();
+    *distance_m = std::sqrt(static_cast<double>(best2));
+    return true;
+}
+
+std::vector<Eigen::Vector3d> VoxelHashMap::Points() const {
+    std::vector<Eigen::Vector3d> points;
+    for (size_t b = 0; b < counts_.size(); ++b) {
+        for (int i = 0; i < counts_[b]; ++i) {
+            points.push_back(points_[b * max_points_ + i].cast<double>());
+        }
+    }
+    return points;
+}
+
+}  // namespace sonarmap::frontend

@@ -1,0 +1,71 @@
+// The local map: world-frame points in a voxel hash map with a cap on points per voxel, and
+// removal of voxels far from the sonar (KISS-ICP's VoxelHashMap, scaled for a 15 m sonar).
+// Storage is flat for speed (nearest-neighbour queries are ~70 % of the odometry's time): an
+// open-addressing table (linear probing, power-of-two size) from the packed voxel key to a
+// block of max_points_per_voxel float points.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace sonarmap::frontend {
+
+using Voxel = Eigen::Vector3i;
+
+inline Voxel ToVoxel(const Eigen::Vector3d& p, double voxel_m) {
+    return Voxel(static_cast<int>(std::floor(p.x() / voxel_m)),
+                 static_cast<int>(std::floor(p.y() / voxel_m)),
+                 static_cast<int>(std::floor(p.z() / voxel_m)));
+}
+
+// Teschner et al. 2003 spatial hash, as KISS-ICP.
+struct VoxelHash {
+    size_t operator()(const Voxel& v) const {
+        const auto x = static_cast<std::uint32_t>(v.x()), y = static_cast<std::uint32_t>(v.y()),
+                   z = static_cast<std::uint32_t>(v.z());
+        return static_cast<size_t>((x * 73856093u) ^ (y * 19349669u) ^ (z * 83492791u));
+    }
+};
+
+class VoxelHashMap {
+  public:
+    VoxelHashMap(double voxel_size_m, double max_distance_m, int max_points_per_voxel);
+
+    bool empty() const { return counts_.empty(); }
+    size_t VoxelCount() const { return counts_.size(); }
+
+    // Adds p_world points (voxels already holding max_points_per_voxel ignore new ones), then
+    // removes voxels whose first point is farther than max_distance_m from `origin_world`.
+    void Update(const std::vector<Eigen::Vector3d>& points_world,
+                const Eigen::Vector3d& origin_world);
+    void AddPoints(const std::vector<Eigen::Vector3d>& points_world);
+    void RemoveFarAway(const Eigen::Vector3d& origin_world);
+
+    // The closest map point to `p_world` among the 8 voxels nearest to it; false when none.
+    bool ClosestNeighbour(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
+                          double* distance_m) const;
+
+    std::vector<Eigen::Vector3d> Points() const;
+
+  private:
+    static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+    static std::uint64_t Key(const Voxel& v);
+    // Block index of voxel `key`, or -1.
+    int Find(std::uint64_t key, size_t hash) const;
+    void Rehash(size_t table_size);
+
+    double voxel_m_;
+    double max_distance_m_;
+    int max_points_;
+    std::vector<std::uint64_t> table_keys_;  // kEmpty = free slot
+    std::vector<int> table_blocks_;
+    std::vector<std::uint64_t> keys_;      // per block
+    std::vector<size_t> hashes_;           // per block
+    std::vector<int> counts_;              // per block
+    std::vector<Eigen::Vector3f> points_;  // block b holds [b * max_points_, + counts_[b])
+};
+
+}  // namespace sonarmap::frontend

@@ -1,0 +1,172 @@
+// Odometry end to end on short simulated runs, and its bad inputs.
+#include "frontend/odometry.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "engine/odometry_run.hpp"
+#include "engine/trajectory_metrics.hpp"
+#include "io/dataset.hpp"
+#include "sim/simulate.hpp"
+
+namespace sonarmap::frontend {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+    // Unique per process: ctest runs the tests of this file in parallel processes.
+    const fs::path dir = fs::temp_directory_path() /
+                         ("sonarmap_frontend_test_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+// One short cave run (40 s, ~200 scans, ~15 m) shared by the tests of this suite.
+class OdometryRunTest : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        dir_ = new fs::path(TempDir("run"));
+        sim::SimulateOptions options;
+        options.scene = "cave_loop";
+        options.seed = 1;
+        options.duration_s = 40.0;
+        const auto summary = sim::Simulate(options, (*dir_ / "cave").string());
+        ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+    }
+    static void TearDownTestSuite() {
+        fs::remove_all(*dir_);
+        delete dir_;
+    }
+
+    static engine::TrajectoryMetrics Evaluate(const OdometryConfig& config) {
+        const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
+        EXPECT_TRUE(dataset.ok()) << dataset.status().ToString();
+        const Result<engine::OdometryRunResult> run = engine::RunOdometry(*dataset, config);
+        EXPECT_TRUE(run.ok()) << run.status().ToString();
+        EXPECT_EQ(run->T_world_sonar.size(), dataset->ScanCount());
+        EXPECT_GT(run->summary.keyframes, 3u);
+        const Result<Trajectory> gt = dataset->LoadGroundTruth();
+        const auto metrics = engine::EvaluateTrajectory(run->T_world_sonar, *gt);
+        EXPECT_TRUE(metrics.ok()) << metrics.status().ToString();
+        EXPECT_GT(metrics->path_length_m, 12.0);
+        EXPECT_GT(metrics->rte_segments, 0u);
+        return *metrics;
+    }
+
+    static fs::path* dir_;
+};
+
+fs::path* OdometryRunTest::dir_ = nullptr;
+
+TEST_F(OdometryRunTest, SonarOnlyStaysUnderTheDriftTarget) {
+    OdometryConfig config;
+    const engine::TrajectoryMetrics m = Evaluate(config);
+    EXPECT_LT(m.rte_percent, 1.5);
+}
+
+TEST_F(OdometryRunTest, SonarWithVioPriorBeatsTheVioPriorAlone) {
+    OdometryConfig config;
+    config.prior.kind = PriorKind::kVio;
+    const engine::TrajectoryMetrics fused = Evaluate(config);
+    config.use_sonar = false;
+    const engine::TrajectoryMetrics vio = Evaluate(config);
+    EXPECT_LT(fused.rte_percent, 0.75);
+    EXPECT_LT(fused.rte_percent, vio.rte_percent);
+}
+
+TEST_F(OdometryRunTest, VioPriorOnADatasetWithoutOneIsAnError) {
+    // The same scans with the prior removed from dataset.yaml.
+    const fs::path copy = *dir_ / "no_prior";
+    fs::remove_all(copy);
+    fs::copy(*dir_ / "cave", copy, fs::copy_options::recursive);
+    std::ifstream in(copy / "dataset.yaml");
+    std::string yaml, line;
+    bool skipping = false;
+    while (std::getline(in, line)) {
+        if (line.rfind("prior_odometry:", 0) == 0)
+            skipping = true;
+        else if (!line.empty() && line[0] != ' ')
+            skipping = false;
+        if (!skipping) yaml += line + "\n";
+    }
+    in.close();
+    std::ofstream(copy / "dataset.yaml") << yaml;
+    const Result<io::Dataset> dataset = io::Dataset::Open(copy.string());
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+    ASSERT_FALSE(dataset->info().prior_odometry.has_value());
+    OdometryConfig config;
+    config.prior.kind = PriorKind::kVio;
+    const auto run = engine::RunOdometry(*dataset, config);
+    ASSERT_FALSE(run.ok());
+    EXPECT_EQ(run.status().code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(run.status().message().find("prior"), std::string::npos);
+}
+
+TEST(OdometryTest, EmptyAndNanScansAreSkippedWithFinitePoses) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    Odometry odometry(OdometryConfig{}, sensor);
+    for (int i = 0; i < 4; ++i) {
+        Scan scan;
+        scan.index = i;
+        scan.stamp_s = 0.2 * (i + 1);
+        scan.range = RangeImage(sensor.width, sensor.height);
+        if (i % 2 == 1) {
+            for (float& r : scan.range.range_m) r = std::numeric_limits<float>::quiet_NaN();
+        }
+        const Result<OdometryStep> step = odometry.Register(scan, std::nullopt, std::nullopt);
+        ASSERT_TRUE(step.ok()) << step.status().ToString();
+        EXPECT_EQ(step->points, 0);
+        EXPECT_FALSE(step->registered);
+        EXPECT_TRUE(step->T_world_sonar.matrix().allFinite());
+        if (i > 0) {
+            EXPECT_TRUE(step->skipped);
+        }
+    }
+    Scan late;
+    late.stamp_s = 0.1;  // before the last scan
+    EXPECT_FALSE(odometry.Register(late, std::nullopt, std::nullopt).ok());
+}
+
+TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
+    const fs::path dir = TempDir("config");
+    auto load = [&](const std::string& name, const std::string& text) {
+        std::ofstream(dir / name) << text;
+        return LoadOdometryConfig((dir / name).string());
+    };
+    const auto good = load("good.yaml", "map:\n  voxel_size_m: 0.2\ndepth:\n  enabled: true\n");
+    ASSERT_TRUE(good.ok()) << good.status().ToString();
+    EXPECT_DOUBLE_EQ(good->map.voxel_size_m, 0.2);
+    EXPECT_TRUE(good->depth.enabled);
+
+    const auto unknown = load("unknown.yaml", "map:\n  voxel_size: 0.2\n");
+    ASSERT_FALSE(unknown.ok());
+    EXPECT_NE(unknown.status().message().find("unknown.yaml"), std::string::npos);
+    EXPECT_NE(unknown.status().message().find("map.voxel_size"), std::string::npos);
+
+    const auto type = load("type.yaml", "registration:\n  max_iterations: many\n");
+    ASSERT_FALSE(type.ok());
+    EXPECT_NE(type.status().message().find("registration.max_iterations"), std::string::npos);
+
+    const auto range = load("range.yaml", "map:\n  voxel_size_m: -1\n");
+    ASSERT_FALSE(range.ok());
+    EXPECT_NE(range.status().message().find("range.yaml"), std::string::npos);
+    EXPECT_NE(range.status().message().find("map.voxel_size_m"), std::string::npos);
+
+    OdometryConfig config;
+    std::string why;
+    EXPECT_TRUE(config.IsValid(&why));
+    config.threshold.initial_threshold_m = std::nan("");
+    EXPECT_FALSE(config.IsValid(&why));
+    EXPECT_NE(why.find("initial_threshold_m"), std::string::npos);
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sonarmap::frontend
