@@ -22,6 +22,9 @@ include(SonarmapTargets)
 
 # Order matters: TBB's own config first, so later finders reuse its targets.
 find_package(TBB CONFIG REQUIRED)
+find_package(Ceres REQUIRED)
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)  # FindOpenVDB
+find_package(OpenVDB REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(embree 3 CONFIG REQUIRED)
 find_package(yaml-cpp CONFIG REQUIRED)
@@ -33,6 +36,9 @@ find_package(Threads REQUIRED)
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(sim)
+add_subdirectory(volume)
+add_subdirectory(frontend)
+add_subdirectory(backend)
 add_subdirectory(engine)
 
 if(SONARMAP_BUILD_BENCH)

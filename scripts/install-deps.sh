@@ -5,9 +5,9 @@ set -euo pipefail
 
 packages=(
     cmake g++ make pkg-config clang-format
-    libeigen3-dev libtbb-dev libembree-dev
+    libeigen3-dev libtbb-dev libembree-dev libceres-dev git
     libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev
-    libgtest-dev libgmock-dev libbenchmark-dev
+    libgtest-dev libgmock-dev libbenchmark-dev libopenvdb-dev libboost-iostreams-dev liboctomap-dev
 )
 
 missing=()

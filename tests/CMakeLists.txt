@@ -1,6 +1,9 @@
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(sim)
+add_subdirectory(volume)
+add_subdirectory(frontend)
+add_subdirectory(backend)
 
 # Code style is part of the suite: clang-format (Google base, 4 spaces, 100 columns).
 find_program(CLANG_FORMAT clang-format)

@@ -18,5 +18,7 @@ constexpr int kExitBadInput = 1;  // the input or an option was unusable: one li
 constexpr int kExitInternal = 3;  // a bug
 
 void AddSimulateCommand(CLI::App& app, CommandList* commands);
+void AddOdometryCommand(CLI::App& app, CommandList* commands);
+void AddIntegrateCommand(CLI::App& app, CommandList* commands);
 
 }  // namespace sonarmap::cli

@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
 
     CommandList commands;
     AddSimulateCommand(app, &commands);
+    AddOdometryCommand(app, &commands);
+    AddIntegrateCommand(app, &commands);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,6 +1,7 @@
 #include "sim/simulate.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -17,8 +18,7 @@ class SimulateTest : public ::testing::Test {
   protected:
     void SetUp() override {
         root_ = fs::temp_directory_path() /
-                ("sonarmap_simulate_test_" +
-                 std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+                ("sonarmap_simulate_test_" + std::to_string(::getpid()) + "_" +
                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
         fs::remove_all(root_);
         fs::create_directories(root_);
