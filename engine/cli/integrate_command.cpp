@@ -14,6 +14,7 @@
 
 #include "engine/cli/commands.hpp"
 #include "engine/cli/progress.hpp"
+#include "engine/integrate_run.hpp"
 #include "engine/mesh_metrics.hpp"
 #include "io/atomic_file.hpp"
 #include "io/dataset.hpp"
@@ -78,36 +79,16 @@ int RunIntegrate(const IntegrateArgs& args) {
     }
 
     Progress progress("scans", ProgressWanted(args.quiet));
-    const size_t n =
-        args.max_scans > 0 ? std::min(args.max_scans, dataset->ScanCount()) : dataset->ScanCount();
-    double integrate_s = 0.0;
-    size_t echoes = 0, pixels = 0, fine_blocks = 0, coarse_blocks = 0;
-    nlohmann::json suppressed_per_scan = nlohmann::json::array();
-    const auto start = std::chrono::steady_clock::now();
-    for (size_t i = 0; i < n; ++i) {
-        Result<Scan> scan = dataset->LoadScan(i);
-        if (!scan.ok()) return Fail(scan.status());
-        const auto pose = poses->Interpolate(scan->stamp_s);
-        if (!pose) {
-            char span[160];
-            std::snprintf(span, sizeof(span),
-                          " (t = %.3f s) is outside the pose span [%.3f, %.3f] s", scan->stamp_s,
-                          poses->StartS(), poses->EndS());
-            return Fail(OutOfRange("scan " + std::to_string(i) + span + " of " + args.poses));
-        }
-        const Result<volume::ScanStats> stats = volume->Integrate(*scan, *pose, 0);
-        if (!stats.ok()) return Fail(stats.status());
-        integrate_s += stats->seconds;
-        fine_blocks += stats->fine_blocks;
-        coarse_blocks += stats->coarse_blocks;
-        echoes += static_cast<size_t>(stats->echoes);
-        pixels += static_cast<size_t>(stats->echoes + stats->no_returns);
-        suppressed_per_scan.push_back(stats->suppressed_multipath);
-        progress.Update(i + 1, n);
-    }
+    const Result<engine::IntegrationSummary> run =
+        engine::IntegrateDataset(*dataset, *poses, args.poses, &*volume, args.max_scans, {},
+                                 [&](size_t done, size_t total) { progress.Update(done, total); });
     progress.Finish();
-    const double wall_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!run.ok()) return Fail(run.status());
+    const size_t n = run->scans;
+    const double integrate_s = run->integrate_s, wall_s = run->wall_s;
+    const size_t echoes = run->echoes, pixels = run->pixels;
+    const size_t fine_blocks = run->fine_blocks, coarse_blocks = run->coarse_blocks;
+    const nlohmann::json suppressed_per_scan = run->suppressed_per_scan;
 
     const auto mesh_start = std::chrono::steady_clock::now();
     const TriangleMesh mesh = volume->ExtractMesh();
