@@ -1,13 +1,14 @@
 # The engine library: the pipelines behind the CLI and their metrics.
 sonarmap_component(engine
-    SOURCES odometry_run.cpp trajectory_metrics.cpp mesh_metrics.cpp
-    PUBLIC_DEPS sonarmap::core sonarmap::io sonarmap::frontend sonarmap::volume
+    SOURCES odometry_run.cpp trajectory_metrics.cpp loop_graph.cpp integrate_run.cpp
+            outputs.cpp mesh_metrics.cpp
+    PUBLIC_DEPS sonarmap::core sonarmap::io sonarmap::frontend sonarmap::backend sonarmap::volume
     PRIVATE_DEPS TBB::tbb)
 
 # The `sonarmap` command line.
 add_executable(sonarmap
     cli/main.cpp cli/progress.cpp cli/simulate_command.cpp cli/odometry_command.cpp
-    cli/integrate_command.cpp)
+    cli/integrate_command.cpp cli/map_command.cpp)
 target_include_directories(sonarmap PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sonarmap PRIVATE SONARMAP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(sonarmap PRIVATE sonarmap::engine sonarmap::sim sonarmap::io CLI11::CLI11

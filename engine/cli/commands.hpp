@@ -20,5 +20,6 @@ constexpr int kExitInternal = 3;  // a bug
 void AddSimulateCommand(CLI::App& app, CommandList* commands);
 void AddOdometryCommand(CLI::App& app, CommandList* commands);
 void AddIntegrateCommand(CLI::App& app, CommandList* commands);
+void AddMapCommand(CLI::App& app, CommandList* commands);
 
 }  // namespace sonarmap::cli

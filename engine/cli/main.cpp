@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     AddSimulateCommand(app, &commands);
     AddOdometryCommand(app, &commands);
     AddIntegrateCommand(app, &commands);
+    AddMapCommand(app, &commands);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -9,6 +9,7 @@
 #include "engine/cli/commands.hpp"
 #include "engine/cli/progress.hpp"
 #include "engine/odometry_run.hpp"
+#include "engine/outputs.hpp"
 #include "engine/trajectory_metrics.hpp"
 #include "frontend/config.hpp"
 #include "io/atomic_file.hpp"
@@ -32,25 +33,6 @@ struct OdometryArgs {
 int Fail(const Status& status) {
     std::fprintf(stderr, "sonarmap odometry: %s\n", status.ToString().c_str());
     return kExitBadInput;
-}
-
-std::string Num(double v) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof(buffer), "%.9g", v);
-    return buffer;
-}
-
-Status WriteKeyframes(const std::string& path, const std::vector<frontend::Keyframe>& keyframes) {
-    std::vector<std::vector<std::string>> rows;
-    for (const frontend::Keyframe& k : keyframes) {
-        const Eigen::Vector3d t = k.T_world_sonar.translation();
-        Eigen::Quaterniond q(k.T_world_sonar.rotation());
-        if (q.w() < 0.0) q.coeffs() *= -1.0;
-        rows.push_back({std::to_string(k.scan_index), Num(k.stamp_s), Num(t.x()), Num(t.y()),
-                        Num(t.z()), Num(q.x()), Num(q.y()), Num(q.z()), Num(q.w())});
-    }
-    return io::WriteCsv(path, {"index", "timestamp_s", "tx", "ty", "tz", "qx", "qy", "qz", "qw"},
-                        rows);
 }
 
 int RunOdometryCommand(const OdometryArgs& args) {
@@ -114,7 +96,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
     }
     const std::string out = args.out_dir + "/";
     Status written = io::WriteTum(out + "odometry.tum", run->T_world_sonar);
-    if (written.ok()) written = WriteKeyframes(out + "keyframes.csv", run->keyframes);
+    if (written.ok()) written = engine::WriteKeyframesCsv(out + "keyframes.csv", run->keyframes);
     if (written.ok()) written = io::WriteFileAtomically(out + "report.json", j.dump(2) + "\n");
     if (!written.ok()) return Fail(written);
     std::printf(

@@ -1,0 +1,1 @@
+sonarmap_test(engine_test SOURCES loop_graph_test.cpp DEPS sonarmap::engine sonarmap::sim)
