@@ -12,6 +12,7 @@
 #include <string>
 
 #include "engine/cli/commands.hpp"
+#include "engine/cli/metrics_json.hpp"
 #include "engine/cli/progress.hpp"
 #include "engine/integrate_run.hpp"
 #include "engine/loop_graph.hpp"
@@ -46,17 +47,6 @@ int Fail(const Status& status) {
 
 double Since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-nlohmann::json MetricsJson(const engine::TrajectoryMetrics& m) {
-    nlohmann::json j;
-    j["path_length_m"] = m.path_length_m;
-    j["rte_percent"] = m.rte_percent;
-    j["ate_rmse_m"] = m.ate_rmse_m;
-    j["ate_anchored_rmse_m"] = m.ate_anchored_rmse_m;
-    j["z_rmse_m"] = m.z_rmse_m;
-    j["end_point_error_m"] = m.end_point_error_m;
-    return j;
 }
 
 int RunMap(const MapArgs& args) {
@@ -166,8 +156,8 @@ int RunMap(const MapArgs& args) {
         if (!truth.ok()) return Fail(truth.status());
         const auto before = engine::EvaluateTrajectory(odometry->T_world_sonar, *truth);
         const auto after = engine::EvaluateTrajectory(graph->T_world_sonar, *truth);
-        if (before.ok()) report["odometry_metrics"] = MetricsJson(*before);
-        if (after.ok()) report["trajectory_metrics"] = MetricsJson(*after);
+        if (before.ok()) report["odometry_metrics"] = TrajectoryMetricsJson(*before);
+        if (after.ok()) report["trajectory_metrics"] = TrajectoryMetricsJson(*after);
     }
     written = io::WriteFileAtomically(out + "report.json", report.dump(2) + "\n");
     if (!written.ok()) return Fail(written);

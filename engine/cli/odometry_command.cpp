@@ -7,6 +7,7 @@
 #include <string>
 
 #include "engine/cli/commands.hpp"
+#include "engine/cli/metrics_json.hpp"
 #include "engine/cli/progress.hpp"
 #include "engine/odometry_run.hpp"
 #include "engine/outputs.hpp"
@@ -82,17 +83,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
         const Result<Trajectory> gt = dataset->LoadGroundTruth();
         if (!gt.ok()) return Fail(gt.status());
         const auto metrics = engine::EvaluateTrajectory(run->T_world_sonar, *gt);
-        if (metrics.ok()) {
-            nlohmann::json m;
-            m["path_length_m"] = metrics->path_length_m;
-            m["rte_percent"] = metrics->rte_percent;
-            m["rte_percent_by_length"] = metrics->rte_percent_by_length;
-            m["ate_rmse_m"] = metrics->ate_rmse_m;
-            m["ate_anchored_rmse_m"] = metrics->ate_anchored_rmse_m;
-            m["z_rmse_m"] = metrics->z_rmse_m;
-            m["end_point_error_m"] = metrics->end_point_error_m;
-            j["groundtruth"] = m;
-        }
+        if (metrics.ok()) j["groundtruth"] = TrajectoryMetricsJson(*metrics);
     }
     const std::string out = args.out_dir + "/";
     Status written = io::WriteTum(out + "odometry.tum", run->T_world_sonar);
