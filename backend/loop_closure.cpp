@@ -19,6 +19,28 @@ std::string Format(const char* what, double value, const char* op, double limit)
 
 }  // namespace
 
+Eigen::Matrix<double, 6, 6> LoopInformation(const Eigen::Matrix<double, 6, 6>& hessian,
+                                            const Eigen::Isometry3d& T_target_query, double rms_m,
+                                            int correspondences, double effective_points) {
+    using Matrix6d = Eigen::Matrix<double, 6, 6>;
+    const Eigen::Vector3d p = T_target_query.translation();
+    Eigen::Matrix3d p_skew;
+    p_skew << 0, -p.z(), p.y(), p.z(), 0, -p.x(), -p.y(), p.x(), 0;
+    Matrix6d A = Matrix6d::Zero();
+    A.topLeftCorner<3, 3>().setIdentity();
+    A.topRightCorner<3, 3>() = -p_skew;
+    A.bottomRightCorner<3, 3>() = T_target_query.rotation().transpose();
+    const Matrix6d A_inverse = A.inverse();
+    const double sigma = std::max(rms_m, 0.01);
+    const double share = effective_points / std::max(1, correspondences);
+    Matrix6d omega = A_inverse.transpose() * (hessian / (sigma * sigma)) * A_inverse * share;
+    omega = 0.5 * (omega + omega.transpose());
+    // Ridge: as if also known to 10 m and 30 deg.
+    omega.diagonal().head<3>().array() += 1.0 / (10.0 * 10.0);
+    omega.diagonal().tail<3>().array() += 1.0 / std::pow(30.0 * M_PI / 180.0, 2);
+    return omega;
+}
+
 bool LoopClosureConfig::IsValid(std::string* why) const {
     std::string problem;
     if (!(search_radius_m > 0.0)) problem = "search_radius_m must be positive";
@@ -91,6 +113,8 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         T = result.T;
     }
     candidate.constraint_ratio = result.constraint_ratio;
+    candidate.information = LoopInformation(result.hessian, T, result.rms_m, result.correspondences,
+                                            config_.effective_points);
     candidate.T_target_query = T;
 
     // Fitness: a map whose 27-voxel search reaches at least overlap_distance_m.

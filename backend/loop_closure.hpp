@@ -48,6 +48,8 @@ struct LoopClosureConfig {
     double max_correction_ratio = 0.03;  // between t and q (3 %: above the odometry's drift)
     double max_correction_deg = 10.0;
     int min_points = 500;  // a keyframe with fewer points is not matched
+    double effective_points =
+        50.0;  // independent points the ICP evidence counts as (LoopInformation)
 
     [[nodiscard]] bool IsValid(std::string* why) const;
 };
@@ -63,7 +65,21 @@ struct LoopCandidate {
     double overlap = 0.0;
     double constraint_ratio = 0.0;
     int iterations = 0;
+    // Information of the pose graph's loop error [e_p; e_q] (backend/pose_graph.hpp) from the
+    // ICP Hessian: weak where the geometry could slide or roll (see LoopInformation).
+    Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Identity();
 };
+
+// The verification's Hessian H (left perturbation dx = (rho, phi) of T = T_target_query in
+// the target frame) as information of the pose graph's error e = [e_p; e_q]: to first order
+// e_p = rho - [p]_x phi and e_q = R^T phi, so e = A dx with A = [[I, -[p]_x], [0, R^T]] and
+//   Omega = A^-T (H / sigma^2) A^-1 (effective_points / N)
+// with sigma the point-to-plane RMS (at least 1 cm) and N the correspondences: neighbouring
+// sonar points are far from independent, so the evidence is counted as effective_points
+// independent ones. A small ridge keeps Omega positive definite.
+Eigen::Matrix<double, 6, 6> LoopInformation(const Eigen::Matrix<double, 6, 6>& hessian,
+                                            const Eigen::Isometry3d& T_target_query, double rms_m,
+                                            int correspondences, double effective_points);
 
 class LoopCloser {
   public:

@@ -152,6 +152,7 @@ SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, co
             break;
         }
     }
+    result.hessian = H;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(H.topLeftCorner<3, 3>());
     const Eigen::Vector3d lambda = eigen.eigenvalues();
     result.constraint_ratio = lambda(2) > 0.0 ? lambda(0) / lambda(2) : 0.0;

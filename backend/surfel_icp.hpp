@@ -51,6 +51,9 @@ struct SurfelIcpResult {
     bool converged = false;
     double rms_m = 0.0;             // point-to-plane RMS of the inliers
     double constraint_ratio = 0.0;  // smallest / largest eigenvalue of H's translation block
+    // H of Eq. (2) at the last iteration, in the left-perturbation coordinates dx = (rho, phi)
+    // of the target frame (the weights are the Geman-McClure ones, unitless).
+    Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
 // Aligns `source` to `map` from `T_initial`; correspondences farther than max_distance_m from

@@ -82,8 +82,9 @@ Result<LoopGraphResult> CloseLoops(const OdometryRunResult& odometry,
         for (const backend::LoopCandidate& candidate : tried) {
             result.candidates.push_back(candidate);
             if (!candidate.accepted) continue;
-            SONARMAP_RETURN_IF_ERROR(graph.AddLoopEdge(candidate.target, candidate.query,
-                                                       candidate.T_target_query, loop_information));
+            SONARMAP_RETURN_IF_ERROR(graph.AddLoopEdge(
+                candidate.target, candidate.query, candidate.T_target_query,
+                config.loop_information_from_icp ? candidate.information : loop_information));
             ++result.accepted;
             const auto optimize_start = std::chrono::steady_clock::now();
             const auto summary = graph.Optimize(config.graph);

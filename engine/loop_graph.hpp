@@ -6,7 +6,8 @@
 // Odometry edge between consecutive keyframes a, b, d = distance travelled between them:
 //   sigma_t = odometry_sigma_m + odometry_sigma_per_m d,
 //   sigma_r = odometry_sigma_deg + odometry_sigma_deg_per_m d       (diagonal information)
-// Loop edges: loop_sigma_m / loop_sigma_deg under the pose graph's robust loss.
+// Loop edges: the ICP Hessian's information (or loop_sigma_m / loop_sigma_deg) under the pose
+// graph's robust loss.
 // Depth factors (optional) on each keyframe: z = z_surface - depth(t), depth_sigma_m.
 // Scan poses: with C_k = T_opt,k T_odo,k^-1 the correction of keyframe k, a scan at time t
 // between keyframes a and b gets T(t) = Interp(C_a, C_b, (t - t_a) / (t_b - t_a)) T_odo(t).
@@ -30,6 +31,9 @@ struct LoopGraphConfig {
     double odometry_sigma_per_m = 0.01;  // 1 %: the odometry's drift
     double odometry_sigma_deg = 0.2;
     double odometry_sigma_deg_per_m = 0.1;
+    // Loop edges weighted by the verification's ICP Hessian (backend::LoopInformation), or
+    // by the fixed sigmas below.
+    bool loop_information_from_icp = true;
     double loop_sigma_m = 0.05;   // a verified scan-to-submap match
     double loop_sigma_deg = 3.0;  // verification fixes roll about a tunnel axis poorly
     bool depth_factors = false;

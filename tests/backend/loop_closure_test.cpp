@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "core/raycaster.hpp"
@@ -149,6 +151,30 @@ TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
     EXPECT_LT(Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, 1.0);
     // Its neighbour in the same region is not tried again.
     EXPECT_TRUE(closer.Process(keyframes, estimate, path, 19).empty());
+}
+
+TEST(LoopInformationTest, FollowsTheHessianIntoThePoseGraphsErrorCoordinates) {
+    // A Hessian that knows y, z and all rotations but nothing along x (a tunnel's axis).
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    H.diagonal() << 0.0, 400.0, 400.0, 900.0, 900.0, 900.0;
+    const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
+    const auto omega = LoopInformation(H, identity, 0.02, 100, 100.0);
+    // At the identity the coordinates agree: H / sigma^2 plus the ridge.
+    EXPECT_NEAR(omega(1, 1), 400.0 / 0.0004 + 0.01, 1e-6);
+    EXPECT_NEAR(omega(0, 0), 0.01, 1e-9) << "no evidence along the axis: only the ridge";
+    EXPECT_EQ(omega.llt().info(), Eigen::Success);
+    // Half the effective points, half the information.
+    const auto half = LoopInformation(H, identity, 0.02, 200, 100.0);
+    EXPECT_NEAR(half(1, 1) - 0.01, 0.5 * (omega(1, 1) - 0.01), 1e-6);
+    // Moved and turned, the blind direction moves with the pose: e_p = rho - [p]x phi, so the
+    // axis (x of the target frame) stays the weakly known translation.
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(3.0, 1.0, -0.5);
+    T.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const auto moved = LoopInformation(H, T, 0.02, 100, 100.0);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(moved);
+    EXPECT_LT(eigen.eigenvalues()(0), 1.0);
+    EXPECT_GT(std::abs(eigen.eigenvectors().col(0).head<3>().normalized().x()), 0.9);
 }
 
 }  // namespace
