@@ -41,16 +41,9 @@ Result<CsvTable> CsvTable::Read(const std::string& path,
     CsvTable table;
     table.path_ = path;
     bool have_header = false;
-    int line_number = 0;
-    size_t pos = 0;
-    while (pos < bytes.size()) {
-        size_t end = bytes.find('\n', pos);
-        if (end == std::string::npos) end = bytes.size();
-        const std::string_view line = Trim(std::string_view(bytes).substr(pos, end - pos));
-        pos = end + 1;
-        ++line_number;
-        if (line.empty()) continue;
-        std::vector<std::string> fields = SplitFields(line);
+    for (const TextLine& text_line : NonEmptyLines(bytes)) {
+        const int line_number = text_line.number;
+        std::vector<std::string> fields = SplitFields(text_line.text);
         if (!have_header) {
             table.header_ = std::move(fields);
             have_header = true;

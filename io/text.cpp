@@ -85,4 +85,19 @@ std::string Where(const std::string& path, int line) {
     return path + ":" + std::to_string(line) + ": ";
 }
 
+std::vector<TextLine> NonEmptyLines(std::string_view text) {
+    std::vector<TextLine> lines;
+    int number = 0;
+    size_t pos = 0;
+    while (pos < text.size()) {
+        size_t end = text.find('\n', pos);
+        if (end == std::string_view::npos) end = text.size();
+        const std::string_view line = Trim(text.substr(pos, end - pos));
+        pos = end + 1;
+        ++number;
+        if (!line.empty()) lines.push_back({number, line});
+    }
+    return lines;
+}
+
 }  // namespace sonarmap::io

@@ -25,6 +25,13 @@ std::string_view Trim(std::string_view text);
 // Splits on runs of spaces and tabs (CR/LF are trimmed first).
 std::vector<std::string_view> SplitWhitespace(std::string_view text);
 
+// The non-empty lines of a text, trimmed, with their 1-based line numbers (views into `text`).
+struct TextLine {
+    int number = 0;
+    std::string_view text;
+};
+std::vector<TextLine> NonEmptyLines(std::string_view text);
+
 // The shortest decimal form that parses back to exactly `value` ("0.1", "1e-05").
 std::string FormatDouble(double value);
 // A stamp with 9 decimals ("12.345000000"): nanosecond resolution.

@@ -13,16 +13,11 @@ Result<Trajectory> ReadTum(const std::string& path) {
     SONARMAP_RETURN_IF_ERROR(ReadFileToString(path, &bytes));
     static const char* kColumns[8] = {"timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
     Trajectory trajectory;
-    int line_number = 0;
     int previous_line = 0;
-    size_t pos = 0;
-    while (pos < bytes.size()) {
-        size_t end = bytes.find('\n', pos);
-        if (end == std::string::npos) end = bytes.size();
-        const std::string_view line = Trim(std::string_view(bytes).substr(pos, end - pos));
-        pos = end + 1;
-        ++line_number;
-        if (line.empty() || line.front() == '#') continue;
+    for (const TextLine& text_line : NonEmptyLines(bytes)) {
+        const int line_number = text_line.number;
+        const std::string_view line = text_line.text;
+        if (line.front() == '#') continue;
         const std::string where = Where(path, line_number);
         const std::vector<std::string_view> tokens = SplitWhitespace(line);
         if (tokens.size() != 8) {
