@@ -40,6 +40,8 @@ add_subdirectory(volume)
 add_subdirectory(frontend)
 add_subdirectory(backend)
 add_subdirectory(engine)
+add_subdirectory(bindings-c)
+add_subdirectory(examples)
 
 if(SONARMAP_BUILD_BENCH)
     find_package(benchmark CONFIG REQUIRED)

@@ -58,6 +58,7 @@ void BM_OdometryRegister(benchmark::State& state) {
     auto odometry = std::make_unique<frontend::Odometry>(config, sensor);
     size_t next = 0;
     double points = 0.0;
+    double iterations = 0.0;
     size_t registered = 0;
     for (auto _ : state) {
         if (next == scans.size()) {
@@ -66,15 +67,17 @@ void BM_OdometryRegister(benchmark::State& state) {
             next = 0;
             state.ResumeTiming();
         }
-        const auto step = odometry->Register(scans[next++], std::nullopt, std::nullopt);
+        const auto step = odometry->Register(scans[next++]);
         if (step.ok() && step->registered) {
             points += step->points;
+            iterations += step->iterations;
             ++registered;
         }
     }
     state.counters["scans_per_s"] =
         benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
     state.counters["points_per_scan"] = registered > 0 ? points / registered : 0.0;
+    state.counters["icp_iterations"] = registered > 0 ? iterations / registered : 0.0;
 }
 BENCHMARK(BM_OdometryRegister)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -11,7 +11,8 @@
 //                                     (VDBFusion with space carving)
 //   BM_OctoMap                        octomap::OcTree::insertPointCloud with the same echoes,
 //                                     origin, 15 m max range and 0.10 m resolution
-// Counters: scans/s and beams/s (pixels, returns or not, per second).
+// Counters: scans/s and beams/s (pixels, returns or not, per wall-clock second); the CPU column
+// is the process's CPU time (all threads), less sensitive than wall time to a shared machine.
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
 
@@ -105,18 +106,22 @@ BENCHMARK_CAPTURE(BM_Volume, cones_coarse_validated,
                   Config(true, volume::CarveMode::kCoarse, true, true))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Volume, cones_coarse, Config(true, volume::CarveMode::kCoarse, false, true))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Volume, thin_band, Config(false, volume::CarveMode::kNone, false, false))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Volume, thin_carve_fine, Config(false, volume::CarveMode::kFine, false, false))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 #ifdef SONARMAP_HAVE_OCTOMAP
@@ -147,7 +152,11 @@ void BM_OctoMap(benchmark::State& state) {
     state.counters["nodes"] = static_cast<double>(nodes);
     state.counters["tree_MB"] = memory / 1e6;
 }
-BENCHMARK(BM_OctoMap)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_OctoMap)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 #endif
 
 }  // namespace

@@ -1,8 +1,9 @@
 #include "engine/loop_graph.hpp"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
+
+#include "engine/sensor_aiding.hpp"
 
 namespace sonarmap::engine {
 namespace {
@@ -13,101 +14,147 @@ double Seconds(std::chrono::steady_clock::time_point since) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-// Depth at `stamp_s`, linearly interpolated; false outside the samples.
-bool DepthAt(const std::vector<io::DepthSample>& depth, double stamp_s, double* depth_m) {
-    const auto upper =
-        std::lower_bound(depth.begin(), depth.end(), stamp_s,
-                         [](const io::DepthSample& s, double t) { return s.stamp_s < t; });
-    if (upper == depth.end() || upper == depth.begin()) return false;
-    const auto lower = upper - 1;
-    const double f = (stamp_s - lower->stamp_s) / (upper->stamp_s - lower->stamp_s);
-    *depth_m = lower->depth_m + f * (upper->depth_m - lower->depth_m);
-    return true;
-}
-
 }  // namespace
 
-Result<LoopGraphResult> CloseLoops(const OdometryRunResult& odometry,
-                                   const std::vector<io::DepthSample>* depth, double z_surface_m,
-                                   const LoopGraphConfig& config) {
-    std::string why;
-    if (!config.loops.IsValid(&why)) return InvalidArgument("loop closure: " + why);
-    if (config.loops.min_keyframe_gap <= config.loops.submap_window) {
-        return InvalidArgument("loop closure: min_keyframe_gap must exceed submap_window");
+bool LoopGraphConfig::IsValid(std::string* why) const {
+    std::string problem;
+    if (!loops.IsValid(&problem)) {
+        problem = "loop closure: " + problem;
+    } else if (loops.min_keyframe_gap <= loops.submap_window) {
+        problem = "loop closure: min_keyframe_gap must exceed submap_window";
+    } else if (!(odometry_sigma_m > 0.0) || !(odometry_sigma_deg > 0.0) ||
+               !(odometry_sigma_per_m >= 0.0) || !(odometry_sigma_deg_per_m >= 0.0)) {
+        problem = "pose graph: odometry sigmas must be positive (per metre: not negative)";
+    } else if (!(loop_sigma_m > 0.0) || !(loop_sigma_deg > 0.0) || !(depth_sigma_m > 0.0)) {
+        problem = "pose graph: loop and depth sigmas must be positive";
     }
-    const auto& keyframes = odometry.keyframes;
-    LoopGraphResult result;
-    if (keyframes.empty()) return InvalidArgument("no keyframes: nothing to map");
+    if (why != nullptr) *why = problem;
+    return problem.empty();
+}
 
-    std::vector<double> path_m(keyframes.size(), 0.0);
-    for (size_t k = 1; k < keyframes.size(); ++k) {
-        path_m[k] = path_m[k - 1] + (keyframes[k].T_world_sonar.translation() -
-                                     keyframes[k - 1].T_world_sonar.translation())
-                                        .norm();
+struct LoopGraph::Impl {
+    explicit Impl(const LoopGraphConfig& c) : config(c), closer(c.loops) {}
+
+    Status OptimizeAll() {
+        const auto start = std::chrono::steady_clock::now();
+        const Result<backend::PoseGraphSummary> summary = graph.Optimize(config.graph);
+        if (!summary.ok()) return summary.status();
+        ++optimizations;
+        optimize_s += Seconds(start);
+        for (size_t k = 0; k < estimate.size(); ++k) {
+            estimate[k] = graph.NodePose(static_cast<int>(k));
+        }
+        return Status::Ok();
     }
+
+    LoopGraphConfig config;
     backend::PoseGraph graph;
-    backend::LoopCloser closer(config.loops);
-    const backend::Matrix6d loop_information =
-        backend::InformationFromSigmas(config.loop_sigma_m, config.loop_sigma_deg * kDegToRad);
-    std::vector<Eigen::Isometry3d>& estimate = result.T_world_keyframe;
-    for (size_t q = 0; q < keyframes.size(); ++q) {
-        const int id = static_cast<int>(q);
-        if (q == 0) {
-            graph.AddNode(keyframes[0].T_world_sonar);
-            estimate.push_back(keyframes[0].T_world_sonar);
-        } else {
-            // Chain the odometry increment onto the optimised previous keyframe.
-            const Eigen::Isometry3d T_rel =
-                keyframes[q - 1].T_world_sonar.inverse() * keyframes[q].T_world_sonar;
-            graph.AddNode(estimate.back() * T_rel);
-            estimate.push_back(estimate.back() * T_rel);
-            const double d = path_m[q] - path_m[q - 1];
-            SONARMAP_RETURN_IF_ERROR(graph.AddOdometryEdge(
-                id - 1, id, T_rel,
-                backend::InformationFromSigmas(
-                    config.odometry_sigma_m + config.odometry_sigma_per_m * d,
-                    (config.odometry_sigma_deg + config.odometry_sigma_deg_per_m * d) *
-                        kDegToRad)));
-        }
-        double depth_m = 0.0;
-        if (config.depth_factors && depth != nullptr &&
-            DepthAt(*depth, keyframes[q].stamp_s, &depth_m)) {
-            SONARMAP_RETURN_IF_ERROR(
-                graph.AddDepthFactor(id, z_surface_m - depth_m, config.depth_sigma_m));
-        }
-        if (!config.loops_enabled) continue;
-        const auto search_start = std::chrono::steady_clock::now();
-        std::vector<backend::LoopCandidate> tried = closer.Process(keyframes, estimate, path_m, id);
-        result.search_verify_s += Seconds(search_start);
-        for (const backend::LoopCandidate& candidate : tried) {
-            result.candidates.push_back(candidate);
-            if (!candidate.accepted) continue;
-            SONARMAP_RETURN_IF_ERROR(graph.AddLoopEdge(
-                candidate.target, candidate.query, candidate.T_target_query,
-                config.loop_information_from_icp ? candidate.information : loop_information));
-            ++result.accepted;
-            const auto optimize_start = std::chrono::steady_clock::now();
-            const auto summary = graph.Optimize(config.graph);
-            if (!summary.ok()) return summary.status();
-            ++result.optimizations;
-            result.optimize_s += Seconds(optimize_start);
-            for (size_t k = 0; k <= q; ++k) estimate[k] = graph.NodePose(static_cast<int>(k));
-        }
-    }
-    const auto optimize_start = std::chrono::steady_clock::now();
-    const auto summary = graph.Optimize(config.graph);
-    if (!summary.ok()) return summary.status();
-    ++result.optimizations;
-    result.optimize_s += Seconds(optimize_start);
-    for (size_t k = 0; k < keyframes.size(); ++k) estimate[k] = graph.NodePose(static_cast<int>(k));
+    backend::LoopCloser closer;
+    std::vector<Eigen::Isometry3d> estimate;  // T_world_keyframe
+    std::vector<double> path_m;               // odometry path length at each keyframe
+    std::vector<backend::LoopCandidate> candidates;
+    int accepted = 0;
+    int optimizations = 0;
+    double search_verify_s = 0.0;
+    double optimize_s = 0.0;
+};
 
-    // Every scan: the keyframe corrections interpolated in time (header).
+Result<LoopGraph> LoopGraph::Create(const LoopGraphConfig& config) {
+    std::string why;
+    if (!config.IsValid(&why)) return InvalidArgument(why);
+    return LoopGraph(std::make_unique<Impl>(config));
+}
+
+LoopGraph::LoopGraph(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+LoopGraph::LoopGraph(LoopGraph&&) noexcept = default;
+LoopGraph& LoopGraph::operator=(LoopGraph&&) noexcept = default;
+LoopGraph::~LoopGraph() = default;
+
+Result<KeyframeUpdate> LoopGraph::AddKeyframe(const std::vector<frontend::Keyframe>& keyframes,
+                                              const std::optional<double>& z_world_depth_m) {
+    Impl& s = *impl_;
+    const size_t q = s.estimate.size();
+    if (keyframes.size() != q + 1) {
+        return InvalidArgument("loop graph: keyframe " + std::to_string(keyframes.size() - 1) +
+                               " added, keyframe " + std::to_string(q) + " expected");
+    }
+    const int id = static_cast<int>(q);
+    const frontend::Keyframe& keyframe = keyframes[q];
+    if (q == 0) {
+        s.path_m.push_back(0.0);
+        s.graph.AddNode(keyframe.T_world_sonar);
+        s.estimate.push_back(keyframe.T_world_sonar);
+    } else {
+        // Chain the odometry increment onto the optimised previous keyframe.
+        const Eigen::Isometry3d& T_world_previous = keyframes[q - 1].T_world_sonar;
+        const Eigen::Isometry3d T_rel = T_world_previous.inverse() * keyframe.T_world_sonar;
+        const double d =
+            (keyframe.T_world_sonar.translation() - T_world_previous.translation()).norm();
+        s.path_m.push_back(s.path_m.back() + d);
+        s.graph.AddNode(s.estimate.back() * T_rel);
+        s.estimate.push_back(s.estimate.back() * T_rel);
+        const LoopGraphConfig& c = s.config;
+        SONARMAP_RETURN_IF_ERROR(s.graph.AddOdometryEdge(
+            id - 1, id, T_rel,
+            backend::InformationFromSigmas(
+                c.odometry_sigma_m + c.odometry_sigma_per_m * d,
+                (c.odometry_sigma_deg + c.odometry_sigma_deg_per_m * d) * kDegToRad)));
+    }
+    if (s.config.depth_factors && z_world_depth_m) {
+        SONARMAP_RETURN_IF_ERROR(
+            s.graph.AddDepthFactor(id, *z_world_depth_m, s.config.depth_sigma_m));
+    }
+    KeyframeUpdate update;
+    update.keyframe = id;
+    if (!s.config.loops_enabled) return update;
+    const auto search_start = std::chrono::steady_clock::now();
+    update.candidates = s.closer.Process(keyframes, s.estimate, s.path_m, id);
+    s.search_verify_s += Seconds(search_start);
+    const backend::Matrix6d fixed_information =
+        backend::InformationFromSigmas(s.config.loop_sigma_m, s.config.loop_sigma_deg * kDegToRad);
+    for (const backend::LoopCandidate& candidate : update.candidates) {
+        s.candidates.push_back(candidate);
+        if (!candidate.accepted) continue;
+        SONARMAP_RETURN_IF_ERROR(s.graph.AddLoopEdge(
+            candidate.target, candidate.query, candidate.T_target_query,
+            s.config.loop_information_from_icp ? candidate.information : fixed_information));
+        ++s.accepted;
+        ++update.accepted;
+        SONARMAP_RETURN_IF_ERROR(s.OptimizeAll());
+    }
+    return update;
+}
+
+Status LoopGraph::Optimize() {
+    if (impl_->estimate.empty()) return InvalidArgument("no keyframes: nothing to optimise");
+    return impl_->OptimizeAll();
+}
+
+size_t LoopGraph::KeyframeCount() const { return impl_->estimate.size(); }
+const std::vector<Eigen::Isometry3d>& LoopGraph::T_world_keyframe() const {
+    return impl_->estimate;
+}
+const std::vector<backend::LoopCandidate>& LoopGraph::candidates() const {
+    return impl_->candidates;
+}
+int LoopGraph::accepted() const { return impl_->accepted; }
+int LoopGraph::optimizations() const { return impl_->optimizations; }
+double LoopGraph::search_verify_s() const { return impl_->search_verify_s; }
+double LoopGraph::optimize_s() const { return impl_->optimize_s; }
+
+Result<Trajectory> CorrectScanPoses(const Trajectory& T_world_sonar_odometry,
+                                    const std::vector<frontend::Keyframe>& keyframes,
+                                    const std::vector<Eigen::Isometry3d>& T_world_keyframe) {
+    if (keyframes.empty() || keyframes.size() != T_world_keyframe.size()) {
+        return InvalidArgument("scan correction: one optimised pose per keyframe expected");
+    }
     std::vector<Eigen::Isometry3d> correction(keyframes.size());
     for (size_t k = 0; k < keyframes.size(); ++k) {
-        correction[k] = estimate[k] * keyframes[k].T_world_sonar.inverse();
+        correction[k] = T_world_keyframe[k] * keyframes[k].T_world_sonar.inverse();
     }
+    Trajectory corrected;
     size_t next = 0;  // first keyframe after the scan
-    for (const StampedPose& scan : odometry.T_world_sonar.poses()) {
+    for (const StampedPose& scan : T_world_sonar_odometry.poses()) {
         while (next < keyframes.size() && keyframes[next].stamp_s <= scan.stamp_s) ++next;
         Eigen::Isometry3d C;
         if (next == 0) {
@@ -119,8 +166,40 @@ Result<LoopGraphResult> CloseLoops(const OdometryRunResult& odometry,
             C = InterpolatePose(correction[next - 1], correction[next],
                                 (scan.stamp_s - ta) / (tb - ta));
         }
-        SONARMAP_RETURN_IF_ERROR(result.T_world_sonar.Append(scan.stamp_s, C * scan.pose));
+        SONARMAP_RETURN_IF_ERROR(corrected.Append(scan.stamp_s, C * scan.pose));
     }
+    return corrected;
+}
+
+Result<LoopGraphResult> CloseLoops(const OdometryRunResult& odometry,
+                                   const std::vector<io::DepthSample>* depth, double z_surface_m,
+                                   const LoopGraphConfig& config) {
+    Result<LoopGraph> graph = LoopGraph::Create(config);
+    if (!graph.ok()) return graph.status();
+    const std::vector<frontend::Keyframe>& keyframes = odometry.keyframes;
+    if (keyframes.empty()) return InvalidArgument("no keyframes: nothing to map");
+    // The graph sees the keyframes as they were taken: a growing prefix.
+    std::vector<frontend::Keyframe> so_far;
+    so_far.reserve(keyframes.size());
+    for (const frontend::Keyframe& keyframe : keyframes) {
+        so_far.push_back(keyframe);
+        std::optional<double> z_world_m;
+        if (depth != nullptr) z_world_m = DepthZ(*depth, z_surface_m, keyframe.stamp_s);
+        const Result<KeyframeUpdate> update = graph->AddKeyframe(so_far, z_world_m);
+        if (!update.ok()) return update.status();
+    }
+    SONARMAP_RETURN_IF_ERROR(graph->Optimize());
+    LoopGraphResult result;
+    result.T_world_keyframe = graph->T_world_keyframe();
+    result.candidates = graph->candidates();
+    result.accepted = graph->accepted();
+    result.optimizations = graph->optimizations();
+    result.search_verify_s = graph->search_verify_s();
+    result.optimize_s = graph->optimize_s();
+    Result<Trajectory> corrected =
+        CorrectScanPoses(odometry.T_world_sonar, keyframes, result.T_world_keyframe);
+    if (!corrected.ok()) return corrected.status();
+    result.T_world_sonar = std::move(corrected).value();
     return result;
 }
 

@@ -1,7 +1,8 @@
-// The back half of `sonarmap map`: keyframes from an odometry run become a pose graph, loops
-// are searched and verified keyframe by keyframe in time order (as they would be online), the
-// graph is optimised on every accepted loop and once at the end, and every scan's pose is
-// corrected by the optimised keyframes around it.
+// The back half of `sonarmap map`: keyframes from the odometry become a pose graph, loops are
+// searched and verified keyframe by keyframe in time order (LoopGraph::AddKeyframe, online as
+// each keyframe is taken), the graph is optimised on every accepted loop and once at the end
+// (LoopGraph::Finish), and every scan's pose is corrected by the optimised keyframes around it
+// (CorrectScanPoses). CloseLoops runs the same steps over a finished odometry run.
 //
 // Odometry edge between consecutive keyframes a, b, d = distance travelled between them:
 //   sigma_t = odometry_sigma_m + odometry_sigma_per_m d,
@@ -10,9 +11,12 @@
 // graph's robust loss.
 // Depth factors (optional) on each keyframe: z = z_surface - depth(t), depth_sigma_m.
 // Scan poses: with C_k = T_opt,k T_odo,k^-1 the correction of keyframe k, a scan at time t
-// between keyframes a and b gets T(t) = Interp(C_a, C_b, (t - t_a) / (t_b - t_a)) T_odo(t).
+// between keyframes a and b gets T(t) = Interp(C_a, C_b, (t - t_a) / (t_b - t_a)) T_odo(t);
+// before the first keyframe C_0, after the last one C_last.
 #pragma once
 
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include "backend/loop_closure.hpp"
@@ -38,7 +42,63 @@ struct LoopGraphConfig {
     double loop_sigma_deg = 3.0;  // verification fixes roll about a tunnel axis poorly
     bool depth_factors = false;
     double depth_sigma_m = 0.03;  // the sensor's 2 cm noise and some margin
+
+    // Also checks that loops.min_keyframe_gap exceeds loops.submap_window: a target's submap
+    // (t - w .. t + w) must be complete when the query keyframe arrives.
+    [[nodiscard]] bool IsValid(std::string* why) const;
 };
+
+// What one LoopGraph::AddKeyframe call did.
+struct KeyframeUpdate {
+    int keyframe = 0;                                // the keyframe's index
+    std::vector<backend::LoopCandidate> candidates;  // tried for it, accepted or not
+    int accepted = 0;                                // loops accepted (one optimisation each)
+};
+
+// The incremental pose graph over keyframes. Not thread-safe.
+class LoopGraph {
+  public:
+    // Fails when `config` is not valid, saying why.
+    [[nodiscard]] static Result<LoopGraph> Create(const LoopGraphConfig& config);
+
+    LoopGraph(LoopGraph&&) noexcept;
+    LoopGraph& operator=(LoopGraph&&) noexcept;
+    ~LoopGraph();
+
+    // Adds keyframes.back() (its index must be KeyframeCount()): a node chained onto the
+    // optimised previous keyframe by the odometry increment, its odometry edge, a depth factor
+    // at `z_world_depth_m` when given and depth factors are on, then the loop search for it
+    // (backend::LoopCloser::Process) with an optimisation per accepted loop. `keyframes` is
+    // borrowed for the call; earlier entries must be the ones added before.
+    [[nodiscard]] Result<KeyframeUpdate> AddKeyframe(
+        const std::vector<frontend::Keyframe>& keyframes,
+        const std::optional<double>& z_world_depth_m = std::nullopt);
+
+    // The final optimisation. Keyframes may still be added afterwards (online).
+    [[nodiscard]] Status Optimize();
+
+    size_t KeyframeCount() const;
+    // T_world_keyframe, optimised as far as the graph has got.
+    const std::vector<Eigen::Isometry3d>& T_world_keyframe() const;
+    // Every candidate tried, in order.
+    const std::vector<backend::LoopCandidate>& candidates() const;
+    int accepted() const;
+    int optimizations() const;
+    double search_verify_s() const;  // inside the loop search and verification
+    double optimize_s() const;       // inside Ceres
+
+  private:
+    struct Impl;
+    explicit LoopGraph(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> impl_;
+};
+
+// Every scan of `T_world_sonar_odometry` corrected by the keyframes' corrections (header):
+// `keyframes` hold the odometry poses, `T_world_keyframe` the optimised ones (same length,
+// at least one).
+[[nodiscard]] Result<Trajectory> CorrectScanPoses(
+    const Trajectory& T_world_sonar_odometry, const std::vector<frontend::Keyframe>& keyframes,
+    const std::vector<Eigen::Isometry3d>& T_world_keyframe);
 
 struct LoopGraphResult {
     std::vector<Eigen::Isometry3d> T_world_keyframe;  // optimised
@@ -50,7 +110,9 @@ struct LoopGraphResult {
     Trajectory T_world_sonar;  // every scan, corrected
 };
 
-// `depth` may be null (no depth factors). Loops need min_keyframe_gap > submap_window.
+// A LoopGraph fed the run's keyframes one by one, optimised at the end, and the scans
+// corrected. `depth` may be null (no depth factors); otherwise z_world = z_surface_m - depth at
+// each keyframe (engine::DepthZ).
 [[nodiscard]] Result<LoopGraphResult> CloseLoops(const OdometryRunResult& odometry,
                                                  const std::vector<io::DepthSample>* depth,
                                                  double z_surface_m, const LoopGraphConfig& config);

@@ -1,6 +1,6 @@
-// Sonar odometry over a dataset folder: the loop behind `sonarmap odometry`. Reads the scans,
-// the VIO prior and the depth, runs frontend::Odometry scan by scan and returns the trajectory,
-// the keyframes and a summary.
+// Sonar odometry over a dataset folder: the loop behind `sonarmap odometry`. An
+// engine::Pipeline without loops or volume fed the dataset (engine/dataset_run.hpp) returns
+// the trajectory, the keyframes and a summary.
 //
 // World frame (docs/odometry.md): gravity-aligned, z up. The first pose takes its rotation
 // from the VIO prior, T_odom_sonar(t_0) = T_odom_camera(t_0) T_sonar_camera^-1 (the VIO is
@@ -31,7 +31,7 @@ struct OdometryRunSummary {
     double mean_points = 0.0;      // preprocessed points per scan
     double final_threshold_m = 0.0;
     double odometry_s = 0.0;   // time inside Odometry::Register
-    double wall_s = 0.0;       // including reading the dataset
+    double wall_s = 0.0;       // including reading the dataset (RunOdometry only)
     double scans_per_s = 0.0;  // scans / odometry_s
 };
 

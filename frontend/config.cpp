@@ -48,6 +48,9 @@ const std::map<std::string, Setter>& Keys() {
         SONARMAP_KEY(map, max_distance_m, double),
         SONARMAP_KEY(registration, max_iterations, int),
         SONARMAP_KEY(registration, convergence_step, double),
+        SONARMAP_KEY(registration, coarse_stride, int),
+        SONARMAP_KEY(registration, point_to_plane, bool),
+        SONARMAP_KEY(registration, coarse_step, double),
         SONARMAP_KEY(registration, min_points, int),
         SONARMAP_KEY(registration, min_correspondences, int),
         SONARMAP_KEY(threshold, initial_threshold_m, double),
@@ -57,6 +60,11 @@ const std::map<std::string, Setter>& Keys() {
         SONARMAP_KEY(prior, max_gap_s, double),
         SONARMAP_KEY(prior, max_speed_m_s, double),
         SONARMAP_KEY(prior, max_rate_deg_s, double),
+        SONARMAP_KEY(prior, gravity_weight, double),
+        SONARMAP_KEY(prior, vio_translation_weight, double),
+        SONARMAP_KEY(prior, vio_rotation_weight, double),
+        SONARMAP_KEY(prior, cv_translation_weight, double),
+        SONARMAP_KEY(prior, cv_rotation_weight, double),
         SONARMAP_KEY(depth, enabled, bool),
         SONARMAP_KEY(depth, weight, double),
         SONARMAP_KEY(depth, prior_only_gain, double),
@@ -97,6 +105,10 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (!Positive(registration.convergence_step)) {
         return Fail(why, "registration.convergence_step must be > 0");
     }
+    if (registration.coarse_stride < 1) return Fail(why, "registration.coarse_stride must be >= 1");
+    if (!(registration.coarse_step >= registration.convergence_step)) {
+        return Fail(why, "registration.coarse_step must be >= registration.convergence_step");
+    }
     if (registration.min_points < 6 || registration.min_correspondences < 6) {
         return Fail(why, "registration.min_points and min_correspondences must be >= 6");
     }
@@ -112,6 +124,15 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (!Positive(prior.max_gap_s) || !Positive(prior.max_speed_m_s) ||
         !Positive(prior.max_rate_deg_s)) {
         return Fail(why, "prior.max_gap_s, max_speed_m_s and max_rate_deg_s must be > 0");
+    }
+    for (const double weight :
+         {prior.gravity_weight, prior.vio_translation_weight, prior.vio_rotation_weight,
+          prior.cv_translation_weight, prior.cv_rotation_weight}) {
+        if (!(std::isfinite(weight) && weight >= 0.0)) {
+            return Fail(why,
+                        "prior weights (gravity_weight, *_translation_weight, "
+                        "*_rotation_weight) must be >= 0");
+        }
     }
     if (!(std::isfinite(depth.weight) && depth.weight >= 0.0)) {
         return Fail(why, "depth.weight must be >= 0");

@@ -32,10 +32,23 @@ struct LocalMapConfig {
 
 struct RegistrationConfig {
     int max_iterations = 30;  // Gauss-Newton steps at most
-    // Stop when |dx| (metres and radians mixed, as KISS-ICP) falls below this. KISS-ICP's 1e-4
-    // takes ~27 iterations on sonar scans (point-to-point slides along smooth walls); 1e-3
-    // takes ~9 at the same accuracy (1 mm a step is below the range noise).
-    double convergence_step = 1e-3;
+    // Stop when the step (the sonar's displacement in metres and rotation in radians, mixed as
+    // KISS-ICP's |dx|, but measured at the sonar rather than the world origin, where a 1e-5 rad
+    // turn 200 m away reads as 2 mm) falls below this. Point-to-point ICP converges slowly
+    // along smooth walls, and stopping early leaves part of each step undone. On an 80 s cave
+    // run (RTE with VIO / sonar-only, mean iterations with VIO): 1e-3: 0.83 / 1.38 %, 2.3;
+    // 3e-4: 0.26 / 0.68 %, 5.9; 1e-4 (KISS-ICP's): 0.11 / 0.42 %, 14.6 (2.5x the cost).
+    double convergence_step = 3e-4;
+    // Coarse to fine: the first steps use every coarse_stride-th source point, until a step is
+    // below coarse_step; then every point until convergence (1 = always every point). A step
+    // of 1 cm moves the estimate less than the range noise, the last steps settle it at full
+    // density, so the result is that of the dense source at ~half the cost.
+    int coarse_stride = 4;
+    double coarse_step = 1e-2;
+    // Residual: point-to-point (KISS-ICP) by default; point-to-plane against the local map's
+    // voxel normals where a voxel is planar (point-to-point elsewhere) as an option. See
+    // docs/odometry.md for the measured difference.
+    bool point_to_plane = false;
     int min_points = 100;          // scans with fewer valid points are skipped and counted
     int min_correspondences = 50;  // fewer associations: the scan is skipped, pose = prior
 };
@@ -58,6 +71,27 @@ struct MotionPriorConfig {
     double max_gap_s = 0.2;       // VIO samples farther apart than this are a tracking gap
     double max_speed_m_s = 3.0;   // a VIO step faster than this is a jump: fall back to CV
     double max_rate_deg_s = 90.0;
+    // Weight (1 / rad^2, in the units of the ICP sums, where a matched point weighs ~1 / m^2)
+    // of the VIO's gravity direction on the scan's roll and pitch (Eq. 3b of registration.hpp).
+    // ICP's roll and pitch drift in tunnels (the 40 deg vertical field sees little floor or
+    // ceiling), and a pitch error turns into z drift; the VIO's are observable through the IMU.
+    // 1e5 equals ~1 600 points at 8 m: it holds the weak modes, leaves the well-seen ones to
+    // the sonar. 0 disables it.
+    double gravity_weight = 1e5;
+    // Weights of the predicted pose on the registration (Eq. 3c of registration.hpp), in the
+    // units of the ICP sums (a matched point weighs ~1 / m^2): the prediction counts like this
+    // many points placed exactly where it says. Directions the scan pins down (thousands of
+    // points) barely feel it; directions it does not (sliding along a smooth tunnel, where the
+    // ICP Hessian's weakest eigenvalue is ~10) lean on the prediction instead of drifting.
+    // VIO: off. 200 / 1000 (2 mm and 0.05 deg a step against the points' ~3 cm) was measured
+    // and lost everywhere: RTE 0.354 -> 0.390 % on the 700 m cave, 0.122 -> 0.167 % on the
+    // cavern; the VIO's own 1-3 % scale error is worse than ICP's weak directions.
+    double vio_translation_weight = 0.0;
+    double vio_rotation_weight = 0.0;
+    // Constant velocity: the vehicle's speed changes by a few cm a step (sonar-only: 80 s cave
+    // 0.78 -> 0.72 % RTE, 40 s 0.57 -> 0.41 %; cavern 8.40 -> 8.76 %, within its spread).
+    double cv_translation_weight = 2.0;
+    double cv_rotation_weight = 20.0;
 };
 
 struct DepthConfig {

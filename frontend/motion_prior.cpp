@@ -66,4 +66,10 @@ std::optional<Eigen::Isometry3d> VioPrior::Increment(double prev_stamp_s, double
     return delta;
 }
 
+std::optional<Eigen::Vector3d> VioPrior::UpInSonarAt(double stamp_s) const {
+    const auto T_odom_sonar = OdomSonarAt(stamp_s);
+    if (!T_odom_sonar) return std::nullopt;
+    return Eigen::Vector3d(T_odom_sonar->linear().row(2).transpose().normalized());
+}
+
 }  // namespace sonarmap::frontend

@@ -42,6 +42,10 @@ class VioPrior {
     // gravity-aligned frame (used to initialise the first pose's rotation).
     std::optional<Eigen::Isometry3d> OdomSonarAt(double stamp_s) const;
 
+    // The world's up (the VIO frame's z) in the sonar frame at `stamp_s`: R_odom_sonar^T e_z.
+    // Unaffected by the VIO's yaw drift; empty where OdomSonarAt is.
+    std::optional<Eigen::Vector3d> UpInSonarAt(double stamp_s) const;
+
   private:
     std::optional<Eigen::Isometry3d> CameraAt(double stamp_s) const;
     bool HasGap(double from_s, double to_s) const;

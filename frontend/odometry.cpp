@@ -34,9 +34,9 @@ Eigen::Isometry3d Odometry::Predict(const std::optional<Eigen::Isometry3d>& vio_
     return ConstantVelocityPrediction(poses_[poses_.size() - 2], poses_.back());  // Eq. (8)
 }
 
-Result<OdometryStep> Odometry::Register(const Scan& scan,
-                                        const std::optional<Eigen::Isometry3d>& vio_increment,
-                                        const std::optional<double>& z_world_depth_m) {
+Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aiding) {
+    const std::optional<Eigen::Isometry3d>& vio_increment = aiding.vio_increment;
+    const std::optional<double>& z_world_depth_m = aiding.z_world_depth_m;
     if (!std::isfinite(scan.stamp_s) || (scans_ > 0 && !(scan.stamp_s > last_stamp_s_))) {
         return InvalidArgument("scan " + std::to_string(scan.index) + ": stamp " +
                                std::to_string(scan.stamp_s) + " is not after the previous " +
@@ -45,6 +45,11 @@ Result<OdometryStep> Odometry::Register(const Scan& scan,
     if (vio_increment && !IsValidPose(*vio_increment)) {
         return InvalidArgument("scan " + std::to_string(scan.index) +
                                ": the VIO increment is not a finite rigid motion");
+    }
+    if (aiding.up_sonar &&
+        !(aiding.up_sonar->allFinite() && std::abs(aiding.up_sonar->norm() - 1.0) < 1e-3)) {
+        return InvalidArgument("scan " + std::to_string(scan.index) +
+                               ": the gravity direction is not a finite unit vector");
     }
     OdometryStep step;
     const std::vector<Eigen::Vector3d> points = Preprocess(scan, sensor_, config_.preprocess);
@@ -60,11 +65,28 @@ Result<OdometryStep> Odometry::Register(const Scan& scan,
 
     step.T_world_sonar = T_pred;
     if (config_.use_sonar && enough_points && !map_.empty()) {
-        std::optional<DepthObservation> depth;
-        if (use_depth) depth = DepthObservation{*z_world_depth_m, config_.depth.weight};
+        RegistrationAiding residuals;
+        if (use_depth) residuals.depth = DepthObservation{*z_world_depth_m, config_.depth.weight};
+        const MotionPriorConfig& prior = config_.prior;
+        const bool from_vio = step.used_vio;
+        const bool have_velocity = poses_.size() >= 2;
+        if (from_vio || have_velocity) {
+            MotionPriorObservation motion;
+            motion.T_world_sonar = T_pred;
+            motion.translation_weight =
+                from_vio ? prior.vio_translation_weight : prior.cv_translation_weight;
+            motion.rotation_weight =
+                from_vio ? prior.vio_rotation_weight : prior.cv_rotation_weight;
+            if (motion.translation_weight > 0.0 || motion.rotation_weight > 0.0) {
+                residuals.motion = motion;
+            }
+        }
+        if (aiding.up_sonar && config_.prior.gravity_weight > 0.0) {
+            residuals.gravity = GravityObservation{*aiding.up_sonar, config_.prior.gravity_weight};
+        }
         const RegistrationResult reg =
             RegisterScan(points, map_, T_pred, threshold_.MaxCorrespondenceM(),
-                         threshold_.KernelM(), config_.registration, depth);
+                         threshold_.KernelM(), config_.registration, residuals);
         step.iterations = reg.iterations;
         step.correspondences = reg.correspondences;
         if (reg.correspondences >= config_.registration.min_correspondences &&

@@ -31,18 +31,26 @@ struct OdometryStep {
     double threshold_m = 0.0;  // sigma of the adaptive threshold used for this scan
 };
 
+// What the other sensors say about scan n, each optional.
+struct ScanAiding {
+    // T_sonar(n-1)_sonar(n) from VioPrior::Increment; empty: constant velocity.
+    std::optional<Eigen::Isometry3d> vio_increment;
+    // The sonar's z from the depth sensor (used when config.depth.enabled).
+    std::optional<double> z_world_depth_m;
+    // The world's up in the sonar frame from the VIO's gravity-aligned attitude
+    // (VioPrior::UpInSonarAt; used when config.prior.gravity_weight > 0).
+    std::optional<Eigen::Vector3d> up_sonar;
+};
+
 class Odometry {
   public:
     // `T_world_sonar_first` is the pose given to the first scan (the world frame's anchor).
     Odometry(const OdometryConfig& config, const SensorModel& sensor,
              const Eigen::Isometry3d& T_world_sonar_first = Eigen::Isometry3d::Identity());
 
-    // Registers `scan`. `vio_increment` is T_sonar(n-1)_sonar(n) from VioPrior::Increment (empty:
-    // constant velocity); `z_world_depth_m` the sonar's z from the depth sensor (used when
-    // config.depth.enabled). A stamp not after the previous scan's is an InvalidArgument.
-    [[nodiscard]] Result<OdometryStep> Register(
-        const Scan& scan, const std::optional<Eigen::Isometry3d>& vio_increment,
-        const std::optional<double>& z_world_depth_m);
+    // Registers `scan` with what `aiding` holds. A stamp not after the previous scan's, a
+    // non-finite increment or a non-unit up vector is an InvalidArgument.
+    [[nodiscard]] Result<OdometryStep> Register(const Scan& scan, const ScanAiding& aiding = {});
 
     const std::vector<Keyframe>& keyframes() const { return keyframes_; }
     const VoxelHashMap& local_map() const { return map_; }

@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace sonarmap::frontend {
@@ -17,49 +18,173 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
     return m;
 }
 
-struct NormalEquations {
-    Matrix6d JTJ = Matrix6d::Zero();
-    Vector6d JTr = Vector6d::Zero();
+// The weighted sums of Eq. (4) kept in the compact form J_i's structure allows: with
+// S = [p]_x, J^T J = [[I, -S], [S, S^T S]] and S^T S = |p|^2 I - p p^T, J^T r = (r, p x r).
+// Per point that is 19 multiply-adds instead of the 6 x 3 x 6 product.
+struct MomentSums {
+    double w = 0.0;
+    Eigen::Vector3d wp = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d wppT = Eigen::Matrix3d::Zero();  // lower triangle only until Expand
+    Eigen::Vector3d wr = Eigen::Vector3d::Zero();
+    Eigen::Vector3d wpxr = Eigen::Vector3d::Zero();
+    // Point-to-plane rows, J = (n, p x n), summed as they are.
+    Matrix6d plane_JTJ = Matrix6d::Zero();
+    Vector6d plane_JTr = Vector6d::Zero();
     int count = 0;
 
-    NormalEquations& operator+=(const NormalEquations& o) {
-        JTJ += o.JTJ;
-        JTr += o.JTr;
+    MomentSums& operator+=(const MomentSums& o) {
+        plane_JTJ += o.plane_JTJ;
+        plane_JTr += o.plane_JTr;
+        w += o.w;
+        wp += o.wp;
+        wppT += o.wppT;
+        wr += o.wr;
+        wpxr += o.wpxr;
         count += o.count;
         return *this;
     }
 };
 
+struct NormalEquations {
+    Matrix6d JTJ = Matrix6d::Zero();
+    Vector6d JTr = Vector6d::Zero();
+    int count = 0;
+};
+
+NormalEquations Expand(const MomentSums& m) {
+    NormalEquations eq;
+    Eigen::Matrix3d wppT = m.wppT;
+    wppT(0, 1) = wppT(1, 0);
+    wppT(0, 2) = wppT(2, 0);
+    wppT(1, 2) = wppT(2, 1);
+    const Eigen::Matrix3d S = Skew(m.wp);
+    eq.JTJ.topLeftCorner<3, 3>() = m.w * Eigen::Matrix3d::Identity();
+    eq.JTJ.topRightCorner<3, 3>() = -S;
+    eq.JTJ.bottomLeftCorner<3, 3>() = S;
+    eq.JTJ.bottomRightCorner<3, 3>() = wppT.trace() * Eigen::Matrix3d::Identity() - wppT;
+    eq.JTr.head<3>() = m.wr;
+    eq.JTr.tail<3>() = m.wpxr;
+    eq.JTJ += m.plane_JTJ;
+    eq.JTr += m.plane_JTr;
+    eq.count = m.count;
+    return eq;
+}
+
 // Eqs. (1), (2): association and the weighted sums over a range of source points.
+// Eq. (2) for a residual of squared norm r2.
+inline double GemanMcClure(double r2, double kernel_m) {
+    const double s = kernel_m + r2;
+    return kernel_m * kernel_m / (s * s);
+}
+
+void AddPointToPoint(const Eigen::Vector3d& p, const Eigen::Vector3d& q, double kernel_m,
+                     MomentSums* sums) {
+    const Eigen::Vector3d r = p - q;
+    const double w = GemanMcClure(r.squaredNorm(), kernel_m);
+    const Eigen::Vector3d wp = w * p;
+    sums->w += w;
+    sums->wp += wp;
+    sums->wppT(0, 0) += wp.x() * p.x();
+    sums->wppT(1, 0) += wp.y() * p.x();
+    sums->wppT(2, 0) += wp.z() * p.x();
+    sums->wppT(1, 1) += wp.y() * p.y();
+    sums->wppT(2, 1) += wp.z() * p.y();
+    sums->wppT(2, 2) += wp.z() * p.z();
+    sums->wr += w * r;
+    sums->wpxr += wp.cross(r);
+}
+
+// Eq. (1b): r = n . (p - q), J = (n, p x n).
+void AddPointToPlane(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n,
+                     double kernel_m, MomentSums* sums) {
+    const double r = n.dot(p - q);
+    const double w = GemanMcClure(r * r, kernel_m);
+    Vector6d J;
+    J.head<3>() = n;
+    J.tail<3>() = p.cross(n);
+    sums->plane_JTJ.noalias() += (w * J) * J.transpose();
+    sums->plane_JTr.noalias() += (w * r) * J;
+}
+
+// Every `stride`-th source point takes part.
 NormalEquations BuildNormalEquations(const std::vector<Eigen::Vector3d>& source_sonar,
-                                     const VoxelHashMap& map, const Eigen::Isometry3d& T,
-                                     double max_correspondence_m, double kernel_m) {
-    const double kappa2 = kernel_m * kernel_m;
+                                     size_t stride, const VoxelHashMap& map,
+                                     const Eigen::Isometry3d& T, double max_correspondence_m,
+                                     double kernel_m, bool point_to_plane) {
     constexpr size_t kGrain = 512;
-    return tbb::parallel_deterministic_reduce(
-        tbb::blocked_range<size_t>(0, source_sonar.size(), kGrain), NormalEquations{},
-        [&](const tbb::blocked_range<size_t>& range, NormalEquations sums) {
-            Eigen::Vector3d q;
+    const size_t n = (source_sonar.size() + stride - 1) / stride;
+    const MomentSums total = tbb::parallel_deterministic_reduce(
+        tbb::blocked_range<size_t>(0, n, std::max<size_t>(1, kGrain / stride)), MomentSums{},
+        [&](const tbb::blocked_range<size_t>& range, MomentSums sums) {
+            Eigen::Vector3d q, normal;
             double distance_m = 0.0;
-            Eigen::Matrix<double, 3, 6> J;
-            J.leftCols<3>().setIdentity();
-            for (size_t i = range.begin(); i != range.end(); ++i) {
-                const Eigen::Vector3d p_world = T * source_sonar[i];
-                if (!map.ClosestNeighbour(p_world, &q, &distance_m) ||
-                    distance_m > max_correspondence_m) {
-                    continue;
+            for (size_t k = range.begin(); k != range.end(); ++k) {
+                const Eigen::Vector3d p = T * source_sonar[k * stride];
+                if (point_to_plane) {
+                    if (!map.ClosestSurface(p, &q, &normal, &distance_m) ||
+                        distance_m > max_correspondence_m) {
+                        continue;
+                    }
+                    // Voxels without a plane (too few points, edges, clutter) give no residual:
+                    // a point-to-point one there would bring back its sampling bias.
+                    if (normal.squaredNorm() < 0.5) continue;
+                    AddPointToPlane(p, q, normal, kernel_m, &sums);
+                } else {
+                    if (!map.ClosestNeighbour(p, &q, &distance_m) ||
+                        distance_m > max_correspondence_m) {
+                        continue;
+                    }
+                    AddPointToPoint(p, q, kernel_m, &sums);
                 }
-                const Eigen::Vector3d r = p_world - q;
-                const double s = kernel_m + r.squaredNorm();
-                const double w = kappa2 / (s * s);
-                J.rightCols<3>() = -Skew(p_world);
-                sums.JTJ.noalias() += w * J.transpose() * J;
-                sums.JTr.noalias() += w * J.transpose() * r;
                 ++sums.count;
             }
             return sums;
         },
-        [](NormalEquations a, const NormalEquations& b) { return a += b; });
+        [](MomentSums a, const MomentSums& b) { return a += b; });
+    return Expand(total);
+}
+
+// Eqs. (3), (3b) and (3c) into the normal equations at the estimate T.
+void AddAiding(const Eigen::Isometry3d& T, const RegistrationAiding& aiding, NormalEquations* eq) {
+    if (aiding.depth && aiding.depth->weight > 0.0) {
+        const Eigen::Vector3d t = T.translation();
+        Vector6d J_d;
+        J_d << 0, 0, 1, t.y(), -t.x(), 0;
+        const double r_d = t.z() - aiding.depth->z_world_m;
+        eq->JTJ.noalias() += aiding.depth->weight * J_d * J_d.transpose();
+        eq->JTr.noalias() += aiding.depth->weight * J_d * r_d;
+    }
+    if (aiding.gravity && aiding.gravity->weight > 0.0) {
+        const Eigen::Matrix3d Rt = T.linear().transpose();
+        const Eigen::Vector3d r_g = Rt.col(2) - aiding.gravity->up_sonar;
+        const Eigen::Matrix3d J_g = Rt * Skew(Eigen::Vector3d::UnitZ());
+        eq->JTJ.bottomRightCorner<3, 3>().noalias() +=
+            aiding.gravity->weight * J_g.transpose() * J_g;
+        eq->JTr.tail<3>().noalias() += aiding.gravity->weight * J_g.transpose() * r_g;
+    }
+    if (aiding.motion) {
+        const MotionPriorObservation& m = *aiding.motion;
+        const Eigen::Vector3d t = T.translation();
+        const Eigen::Vector3d r_t = t - m.T_world_sonar.translation();
+        Eigen::Matrix<double, 3, 6> J_t;
+        J_t.leftCols<3>().setIdentity();
+        J_t.rightCols<3>() = -Skew(t);
+        eq->JTJ.noalias() += m.translation_weight * J_t.transpose() * J_t;
+        eq->JTr.noalias() += m.translation_weight * J_t.transpose() * r_t;
+        const Eigen::AngleAxisd r_R(T.linear() * m.T_world_sonar.linear().transpose());
+        eq->JTJ.bottomRightCorner<3, 3>().diagonal().array() += m.rotation_weight;
+        eq->JTr.tail<3>().noalias() += m.rotation_weight * r_R.angle() * r_R.axis();
+    }
+}
+
+// |dx| as the sonar sees it: its origin moves by rho + phi x t (the left perturbation turns
+// about the world origin), it turns by phi. Unlike |dx| itself this does not grow with the
+// distance from the world origin: 1e-5 rad at 200 m is 2 mm of rho but no motion of the sonar.
+double SensorStepNorm(const Vector6d& dx, const Eigen::Vector3d& t) {
+    Vector6d local;
+    local.head<3>() = dx.head<3>() + dx.tail<3>().cross(t);
+    local.tail<3>() = dx.tail<3>();
+    return local.norm();
 }
 
 }  // namespace
@@ -91,30 +216,31 @@ RegistrationResult RegisterScan(const std::vector<Eigen::Vector3d>& source_sonar
                                 const VoxelHashMap& map, const Eigen::Isometry3d& T_initial,
                                 double max_correspondence_m, double kernel_m,
                                 const RegistrationConfig& config,
-                                const std::optional<DepthObservation>& depth) {
+                                const RegistrationAiding& aiding) {
     RegistrationResult result;
     result.T_world_sonar = T_initial;
     if (map.empty() || source_sonar.empty()) return result;
+    // Coarse to fine: while the steps are large, every coarse_stride-th point gives the same
+    // direction at a fraction of the cost; the steps that decide the result use every point.
+    size_t stride = static_cast<size_t>(std::max(1, config.coarse_stride));
     for (int iteration = 0; iteration < config.max_iterations; ++iteration) {
-        NormalEquations eq = BuildNormalEquations(source_sonar, map, result.T_world_sonar,
-                                                  max_correspondence_m, kernel_m);
+        NormalEquations eq =
+            BuildNormalEquations(source_sonar, stride, map, result.T_world_sonar,
+                                 max_correspondence_m, kernel_m, config.point_to_plane);
         result.iterations = iteration + 1;
-        result.correspondences = eq.count;
-        if (eq.count < config.min_correspondences) return result;
-        if (depth.has_value() && depth->weight > 0.0) {
-            // Eq. (3).
-            const Eigen::Vector3d t = result.T_world_sonar.translation();
-            Vector6d J_d;
-            J_d << 0, 0, 1, t.y(), -t.x(), 0;
-            const double r_d = t.z() - depth->z_world_m;
-            eq.JTJ.noalias() += depth->weight * J_d * J_d.transpose();
-            eq.JTr.noalias() += depth->weight * J_d * r_d;
-        }
+        result.correspondences = eq.count * static_cast<int>(stride);
+        if (result.correspondences < config.min_correspondences) return result;
+        AddAiding(result.T_world_sonar, aiding, &eq);
         // Eq. (4).
         const Vector6d dx = eq.JTJ.ldlt().solve(-eq.JTr);
         if (!dx.allFinite()) return result;
+        const double step = SensorStepNorm(dx, result.T_world_sonar.translation());
         result.T_world_sonar = ExpSe3(dx) * result.T_world_sonar;
-        if (dx.norm() < config.convergence_step) {
+        if (stride > 1) {
+            if (step < config.coarse_step) stride = 1;
+            continue;
+        }
+        if (step < config.convergence_step) {
             result.converged = true;
             break;
         }

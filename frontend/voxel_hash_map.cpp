@@ -1,5 +1,7 @@
 #include "frontend/voxel_hash_map.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <limits>
 
 namespace sonarmap::frontend {
@@ -44,6 +46,8 @@ void VoxelHashMap::Update(const std::vector<Eigen::Vector3d>& points_world,
 }
 
 void VoxelHashMap::AddPoints(const std::vector<Eigen::Vector3d>& points_world) {
+    std::vector<int> touched;
+    touched.reserve(points_world.size());
     for (const Eigen::Vector3d& p : points_world) {
         const Voxel v = ToVoxel(p, voxel_m_);
         const std::uint64_t key = Key(v);
@@ -56,18 +60,45 @@ void VoxelHashMap::AddPoints(const std::vector<Eigen::Vector3d>& points_world) {
             hashes_.push_back(hash);
             counts_.push_back(0);
             points_.resize(points_.size() + static_cast<size_t>(max_points_));
+            moments_.emplace_back();
+            normals_.push_back(Eigen::Vector3f::Zero());
             const size_t mask = table_keys_.size() - 1;
             size_t slot = hash & mask;
             while (table_keys_[slot] != kEmpty) slot = (slot + 1) & mask;
             table_keys_[slot] = key;
             table_blocks_[slot] = block;
         }
-        int& count = counts_[static_cast<size_t>(block)];
+        const size_t b = static_cast<size_t>(block);
+        int& count = counts_[b];
         if (count < max_points_) {
-            points_[static_cast<size_t>(block) * max_points_ + count] = p.cast<float>();
+            points_[b * max_points_ + count] = p.cast<float>();
             ++count;
         }
+        Moments& m = moments_[b];
+        const Eigen::Vector3d d = p - points_[b * max_points_].cast<double>();
+        ++m.n;
+        m.sum += d;
+        m.outer.noalias() += d * d.transpose();
+        touched.push_back(block);
     }
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    for (const int block : touched) UpdateNormal(static_cast<size_t>(block));
+}
+
+// The covariance's smallest eigenvector where the points spread over a plane: the smallest
+// eigenvalue under a tenth of the middle one (thickness < ~0.3 of the extent), at least 5 points.
+void VoxelHashMap::UpdateNormal(size_t block) {
+    const Moments& m = moments_[block];
+    normals_[block].setZero();
+    if (m.n < 5) return;
+    const Eigen::Vector3d mean = m.sum / m.n;
+    const Eigen::Matrix3d covariance = m.outer / m.n - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+    eigen.computeDirect(covariance);
+    const Eigen::Vector3d lambda = eigen.eigenvalues();  // ascending
+    if (!(lambda(1) > 0.0) || lambda(0) > 0.1 * lambda(1)) return;
+    normals_[block] = eigen.eigenvectors().col(0).normalized().cast<float>();
 }
 
 // Compacts the blocks whose first point is within max_distance_m, then rebuilds the table
@@ -84,6 +115,8 @@ void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
             keys_[kept] = keys_[b];
             hashes_[kept] = hashes_[b];
             counts_[kept] = counts_[b];
+            moments_[kept] = moments_[b];
+            normals_[kept] = normals_[b];
             for (size_t k = 0; k < m; ++k) points_[kept * m + k] = points_[b * m + k];
         }
         ++kept;
@@ -92,6 +125,8 @@ void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
     keys_.resize(kept);
     hashes_.resize(kept);
     counts_.resize(kept);
+    moments_.resize(kept);
+    normals_.resize(kept);
     points_.resize(kept * m);
     Rehash(table_keys_.size());
 }
@@ -100,8 +135,7 @@ void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
 // the side of the voxel's half that p lies in): every map point within voxel_m / 2 of p is
 // among them, at 8 look-ups instead of 27. Gates beyond voxel_m / 2 are only needed in the
 // first iterations after a poor prediction, where a near-enough neighbour suffices.
-bool VoxelHashMap::ClosestNeighbour(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
-                                    double* distance_m) const {
+std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* distance2) const {
     const Eigen::Vector3d scaled = p_world / voxel_m_;
     const Voxel centre(static_cast<int>(std::floor(scaled.x())),
                        static_cast<int>(std::floor(scaled.y())),
@@ -111,22 +145,45 @@ bool VoxelHashMap::ClosestNeighbour(const Eigen::Vector3d& p_world, Eigen::Vecto
                      (scaled.z() - centre.z()) < 0.5 ? -1 : 1);
     const Eigen::Vector3f p = p_world.cast<float>();
     float best2 = std::numeric_limits<float>::max();
-    const Eigen::Vector3f* best = nullptr;
+    std::ptrdiff_t best = -1;
     for (int k = 0; k < 8; ++k) {
         const Voxel v(centre.x() + ((k & 1) ? side.x() : 0), centre.y() + ((k & 2) ? side.y() : 0),
                       centre.z() + ((k & 4) ? side.z() : 0));
         const int block = Find(Key(v), VoxelHash{}(v));
         if (block < 0) continue;
-        const Eigen::Vector3f* q = &points_[static_cast<size_t>(block) * max_points_];
+        const size_t first = static_cast<size_t>(block) * max_points_;
         const int count = counts_[static_cast<size_t>(block)];
         for (int i = 0; i < count; ++i) {
-            const float d2 = (q[i] - p).squaredNorm();
-            if (d2 < best2) best2 = d2, best = &q[i];
+            const float d2 = (points_[first + i] - p).squaredNorm();
+            if (d2 < best2) best2 = d2, best = static_cast<std::ptrdiff_t>(first + i);
         }
     }
-    if (best == nullptr) return false;
-    *closest = best->cast<double>();
-    *distance_m = std::sqrt(static_cast<double>(best2));
+    *distance2 = best2;
+    return best;
+}
+
+// Searches the 2 x 2 x 2 voxels nearest to p (its own and, along each axis, the neighbour on
+// the side of the voxel's half that p lies in): every map point within voxel_m / 2 of p is
+// among them, at 8 look-ups instead of 27. Gates beyond voxel_m / 2 are only needed in the
+// first iterations after a poor prediction, where a near-enough neighbour suffices.
+bool VoxelHashMap::ClosestNeighbour(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
+                                    double* distance_m) const {
+    float distance2 = 0.0f;
+    const std::ptrdiff_t best = Closest(p_world, &distance2);
+    if (best < 0) return false;
+    *closest = points_[static_cast<size_t>(best)].cast<double>();
+    *distance_m = std::sqrt(static_cast<double>(distance2));
+    return true;
+}
+
+bool VoxelHashMap::ClosestSurface(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
+                                  Eigen::Vector3d* normal, double* distance_m) const {
+    float distance2 = 0.0f;
+    const std::ptrdiff_t best = Closest(p_world, &distance2);
+    if (best < 0) return false;
+    *closest = points_[static_cast<size_t>(best)].cast<double>();
+    *normal = normals_[static_cast<size_t>(best) / static_cast<size_t>(max_points_)].cast<double>();
+    *distance_m = std::sqrt(static_cast<double>(distance2));
     return true;
 }
 

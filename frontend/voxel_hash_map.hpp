@@ -2,7 +2,9 @@
 // removal of voxels far from the sonar (KISS-ICP's VoxelHashMap, scaled for a 15 m sonar).
 // Storage is flat for speed (nearest-neighbour queries are ~70 % of the odometry's time): an
 // open-addressing table (linear probing, power-of-two size) from the packed voxel key to a
-// block of max_points_per_voxel float points.
+// block of max_points_per_voxel float points. Each voxel also keeps the moments of every point
+// that ever fell in it (beyond the cap), and from them a surface normal where the points are
+// planar, for point-to-plane registration.
 #pragma once
 
 #include <Eigen/Core>
@@ -48,10 +50,25 @@ class VoxelHashMap {
     bool ClosestNeighbour(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
                           double* distance_m) const;
 
+    // As ClosestNeighbour, and the closest point's voxel normal (unit; zero where the voxel's
+    // points are not planar or too few).
+    bool ClosestSurface(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
+                        Eigen::Vector3d* normal, double* distance_m) const;
+
     std::vector<Eigen::Vector3d> Points() const;
 
   private:
+    // Sums over every point added to a voxel, relative to its first point (no cancellation).
+    struct Moments {
+        int n = 0;
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    };
+
     static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+    // Index into points_ of the closest point to p among the 8 nearest voxels, or -1.
+    std::ptrdiff_t Closest(const Eigen::Vector3d& p_world, float* distance2) const;
+    void UpdateNormal(size_t block);
     static std::uint64_t Key(const Voxel& v);
     // Block index of voxel `key`, or -1.
     int Find(std::uint64_t key, size_t hash) const;
@@ -62,10 +79,12 @@ class VoxelHashMap {
     int max_points_;
     std::vector<std::uint64_t> table_keys_;  // kEmpty = free slot
     std::vector<int> table_blocks_;
-    std::vector<std::uint64_t> keys_;      // per block
-    std::vector<size_t> hashes_;           // per block
-    std::vector<int> counts_;              // per block
-    std::vector<Eigen::Vector3f> points_;  // block b holds [b * max_points_, + counts_[b])
+    std::vector<std::uint64_t> keys_;       // per block
+    std::vector<size_t> hashes_;            // per block
+    std::vector<int> counts_;               // per block
+    std::vector<Eigen::Vector3f> points_;   // block b holds [b * max_points_, + counts_[b])
+    std::vector<Moments> moments_;          // per block
+    std::vector<Eigen::Vector3f> normals_;  // per block, zero: none
 };
 
 }  // namespace sonarmap::frontend

@@ -5,6 +5,7 @@ add_subdirectory(volume)
 add_subdirectory(frontend)
 add_subdirectory(backend)
 add_subdirectory(engine)
+add_subdirectory(bindings-c)
 
 # Code style is part of the suite: clang-format (Google base, 4 spaces, 100 columns).
 find_program(CLANG_FORMAT clang-format)

@@ -34,6 +34,13 @@ BeamCone::BeamCone(const SensorModel& sensor, bool use_cones, double span) : con
     if (!use_cones) half_angle_h_rad_ = 0.5 * step_h, half_angle_v_rad_ = 0.5 * step_v;
     table_x_ = Table(half_px_x_, step_h, bw_h, kStepsPerPixel, use_cones);
     table_y_ = Table(half_px_y_, step_v, bw_v, kStepsPerPixel, use_cones);
+    window_x_ = static_cast<int>(std::floor(half_px_x_));
+    window_y_ = static_cast<int>(std::floor(half_px_y_));
+    for (int dy = -window_y_; dy <= window_y_; ++dy) {
+        for (int dx = -window_x_; dx <= window_x_; ++dx) {
+            window_g_.push_back(Weight(static_cast<float>(dx), static_cast<float>(dy)));
+        }
+    }
 }
 
 Eigen::Vector2d BeamCone::FootprintHalfExtentsM(double range_m) const {

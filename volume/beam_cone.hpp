@@ -33,6 +33,15 @@ class BeamCone {
     float Weight(float dx_px, float dy_px) const { return WeightX(dx_px) * WeightY(dy_px); }
     float WeightX(float dx_px) const { return Lookup(table_x_, half_px_x_, dx_px); }
     float WeightY(float dy_px) const { return Lookup(table_y_, half_px_y_, dy_px); }
+    // The whole-pixel window of a voxel's nearest pixel (volume/cone_window.hpp): the pixels
+    // p + (dx, dy), |dx| <= WindowX(), |dy| <= WindowY() (the half window rounded down; 0 for
+    // thin rays), with Eq. (1) at those offsets tabulated.
+    int WindowX() const { return window_x_; }
+    int WindowY() const { return window_y_; }
+    float WindowWeight(int dx, int dy) const {
+        return window_g_[static_cast<size_t>((dy + window_y_) * (2 * window_x_ + 1) + dx +
+                                             window_x_)];
+    }
     // Half extents (horizontal, vertical) of the footprint at `range_m`, metres.
     Eigen::Vector2d FootprintHalfExtentsM(double range_m) const;
 
@@ -48,6 +57,8 @@ class BeamCone {
     double half_px_x_, half_px_y_;
     double half_angle_h_rad_, half_angle_v_rad_;
     std::vector<float> table_x_, table_y_;  // g along one axis at |d| = i / kStepsPerPixel
+    int window_x_ = 0, window_y_ = 0;
+    std::vector<float> window_g_;  // (2 WindowY + 1) rows of (2 WindowX + 1)
 };
 
 }  // namespace sonarmap::volume

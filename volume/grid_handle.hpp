@@ -24,6 +24,10 @@ struct GridCounts {
 };
 GridCounts CountGrids(const Grids& grids);
 
+// Folds every occupancy leaf whose 512 voxels hold one value (free space carved to the clamp,
+// all active) into one tile. Exact: no value changes; later updates re-densify as needed.
+void PruneUniformOccupancy(Grids* grids);
+
 // The voxel containing p_world (nearest voxel centre).
 struct VoxelValues {
     float tsdf_m = 0.0f, weight = 0.0f, log_odds = 0.0f;

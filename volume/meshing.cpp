@@ -1,6 +1,5 @@
 #include "volume/meshing.hpp"
 
-#include <openvdb/tools/Clip.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -11,16 +10,63 @@
 #include "volume/grids.hpp"
 
 namespace sonarmap::volume {
+namespace {
+
+// The TSDF leaves that overlap the world box [a, b] and hold a voxel of weight >= min_weight,
+// copied whole: much cheaper than clipping voxel by voxel (tools::clip builds a mask grid). The
+// mesh may reach up to one leaf (8 voxels) beyond the box. A leaf left out cannot matter: every
+// cell with a corner in it fails the weight gate.
+openvdb::FloatGrid::Ptr LeavesInBox(const Grids& grids, const Eigen::Vector3d& a,
+                                    const Eigen::Vector3d& b, float min_weight) {
+    const openvdb::FloatGrid& grid = *grids.tsdf;
+    using LeafT = openvdb::FloatTree::LeafNodeType;
+    openvdb::FloatGrid::Ptr out = openvdb::FloatGrid::create(grid.background());
+    out->setTransform(grid.transform().copy());
+    const openvdb::math::Transform& xform = grid.transform();
+    const openvdb::CoordBBox box(
+        xform.worldToIndexCellCentered(openvdb::Vec3d(a.x(), a.y(), a.z())),
+        xform.worldToIndexCellCentered(openvdb::Vec3d(b.x(), b.y(), b.z())));
+    auto weight_acc = grids.weight->getConstAccessor();
+    const auto copy_if_confident = [&](const LeafT& leaf) {
+        const LeafT* weight = weight_acc.probeConstLeaf(leaf.origin());
+        if (weight == nullptr) return;
+        bool confident = false;
+        for (auto w = weight->cbeginValueOn(); w && !confident; ++w) confident = *w >= min_weight;
+        if (confident) out->tree().addLeaf(new LeafT(leaf));  // the tree takes ownership
+    };
+    // Probe the box leaf by leaf when it holds fewer leaf slots than the map has leaves (a long
+    // dive), else walk the map's leaves: either way the cost is the smaller of the two.
+    const openvdb::Coord lo = box.min() & ~(LeafT::DIM - 1), hi = box.max() & ~(LeafT::DIM - 1);
+    const int dim = static_cast<int>(LeafT::DIM);
+    const openvdb::Coord span = hi - lo;
+    const double box_slots =
+        double(span.x() / dim + 1) * double(span.y() / dim + 1) * double(span.z() / dim + 1);
+    if (box_slots < static_cast<double>(grid.tree().leafCount())) {
+        auto tsdf_acc = grid.getConstAccessor();
+        for (int x = lo.x(); x <= hi.x(); x += dim) {
+            for (int y = lo.y(); y <= hi.y(); y += dim) {
+                for (int z = lo.z(); z <= hi.z(); z += dim) {
+                    const LeafT* leaf = tsdf_acc.probeConstLeaf(openvdb::Coord(x, y, z));
+                    if (leaf != nullptr) copy_if_confident(*leaf);
+                }
+            }
+        }
+    } else {
+        for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
+            if (box.hasOverlap(leaf->getNodeBoundingBox())) copy_if_confident(*leaf);
+        }
+    }
+    return out;
+}
+
+}  // namespace
 
 TriangleMesh ExtractMeshFromGrids(const Grids& grids, const MeshOptions& options) {
     TriangleMesh mesh;
     openvdb::FloatGrid::ConstPtr source = grids.tsdf;
     if (options.region) {
-        const Eigen::Vector3d& a = options.region->first;
-        const Eigen::Vector3d& b = options.region->second;
-        source =
-            openvdb::tools::clip(*grids.tsdf, openvdb::BBoxd(openvdb::Vec3d(a.x(), a.y(), a.z()),
-                                                             openvdb::Vec3d(b.x(), b.y(), b.z())));
+        source = LeavesInBox(grids, options.region->first, options.region->second,
+                             static_cast<float>(options.min_weight));
     }
     if (source->tree().activeVoxelCount() == 0) return mesh;
     std::vector<openvdb::Vec3s> points;

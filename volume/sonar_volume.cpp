@@ -21,6 +21,8 @@
 namespace sonarmap::volume {
 namespace {
 
+constexpr size_t kPruneIntervalScans = 100;  // prune(0) walks the whole tree: amortise it
+
 struct StoredScan {
     Eigen::Isometry3d T_submap_sonar;
     std::vector<std::uint16_t> range;  // metres / sensor.range_scale_m, 0 = no return
@@ -31,6 +33,25 @@ struct Submap {
     std::vector<StoredScan> scans;
 };
 
+// World-axis box around the frustum of a sonar at T_world_sonar (to range_max), grown by
+// margin_m on every side.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> FrustumBox(const SensorModel& sensor,
+                                                       const Eigen::Isometry3d& T_world_sonar,
+                                                       double margin_m) {
+    Eigen::Vector3d lo = T_world_sonar.translation(), hi = lo;
+    for (int a = 0; a <= 4; ++a) {
+        for (int b = 0; b <= 4; ++b) {
+            const Eigen::Vector3d p =
+                T_world_sonar * sensor.PixelToPoint(a / 4.0 * (sensor.width - 1),
+                                                    b / 4.0 * (sensor.height - 1),
+                                                    sensor.range_max_m);
+            lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+        }
+    }
+    const Eigen::Vector3d m = Eigen::Vector3d::Constant(margin_m);
+    return {lo - m, hi + m};
+}
+
 }  // namespace
 
 struct SonarVolume::Impl {
@@ -39,6 +60,7 @@ struct SonarVolume::Impl {
     BeamCone cone;
     GridsPtr grids;
     RaycastValidator validator;
+    PreparedScan prepared;                   // the last scan; kept so its buffers are reused
     std::unique_ptr<tbb::task_arena> arena;  // only when config.num_threads > 0
     std::map<int, Submap> submaps;
     size_t scans = 0;
@@ -70,10 +92,9 @@ struct SonarVolume::Impl {
         Run([&] {
             if (config.raycast_validation) {
                 stats.suppressed_multipath =
-                    validator.Validate(sensor, T_world_sonar, config.noise_band_m, &range_m);
+                    validator.Validate(sensor, cone, T_world_sonar, config.noise_band_m, &range_m);
             }
-            const PreparedScan prepared =
-                PrepareScan(std::move(range_m), sensor, T_world_sonar, config, cone);
+            PrepareScan(std::move(range_m), sensor, T_world_sonar, config, cone, &prepared);
             const BlockCounts counts = IntegrateScan(prepared, sensor, config, cone, grids.get());
             stats.fine_blocks = counts.fine_blocks;
             stats.coarse_blocks = counts.coarse_blocks;
@@ -84,13 +105,13 @@ struct SonarVolume::Impl {
                 MeshOptions options;
                 options.min_weight = config.validation_min_weight;
                 options.min_log_odds = config.validation_min_log_odds;
-                const Eigen::Vector3d c = T_world_sonar.translation();
-                const Eigen::Vector3d r = Eigen::Vector3d::Constant(config.validation_radius_m);
-                options.region = std::make_pair(Eigen::Vector3d(c - r), Eigen::Vector3d(c + r));
+                options.region = FrustumBox(sensor, T_world_sonar, config.validation_margin_m);
                 validator.SetMap(ExtractMeshFromGrids(*grids, options));
             }
         });
         ++scans;
+        // Free space far from the sonar settles at the clamp: fold such leaves into tiles.
+        if (scans % kPruneIntervalScans == 0) Run([&] { PruneUniformOccupancy(grids.get()); });
         suppressed += static_cast<size_t>(stats.suppressed_multipath);
         stats.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

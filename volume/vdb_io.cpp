@@ -159,6 +159,8 @@ GridCounts CountGrids(const Grids& grids) {
     return c;
 }
 
+void PruneUniformOccupancy(Grids* grids) { grids->occupancy->tree().prune(0.0f); }
+
 VoxelValues VoxelAt(const Grids& grids, const Eigen::Vector3d& p_world) {
     const openvdb::Coord ijk = grids.tsdf->transform().worldToIndexNodeCentered(
         openvdb::Vec3d(p_world.x(), p_world.y(), p_world.z()));

@@ -37,6 +37,7 @@ bool VolumeConfig::IsValid(std::string* why) const {
     if (!(max_weight > 0.0)) return Fail(why, "max weight must be positive");
     if (!(free_decay >= 0.0 && free_decay <= 1.0)) return Fail(why, "free decay must be in [0, 1]");
     if (validation_interval_scans < 1) return Fail(why, "validation interval must be >= 1 scan");
+    if (!(validation_margin_m >= 0.0)) return Fail(why, "validation margin must be >= 0 m");
     if (num_threads < 0) return Fail(why, "thread count must be >= 0");
     return true;
 }

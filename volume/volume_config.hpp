@@ -47,10 +47,13 @@ struct VolumeConfig {
     double decay_below_log_odds = -1.0;  // voxels below this (p < 0.27) count as free
 
     // Multipath suppression.
-    bool volumetric_multipath = true;      // occupancy gating: see-through views clear ghosts
-    bool raycast_validation = true;        // Embree raycast of the current map rejects echoes
-    int validation_interval_scans = 5;     // re-mesh the local map for validation this often
-    double validation_radius_m = 16.0;     // the validation mesh covers this box around the sonar
+    bool volumetric_multipath = true;   // occupancy gating: see-through views clear ghosts
+    bool raycast_validation = true;     // Embree raycast of the current map rejects echoes
+    int validation_interval_scans = 5;  // re-mesh the local map for validation this often
+    // The validation mesh covers the bounding box of the sonar's frustum (to range_max) grown by
+    // this margin, enough for the motion until the next re-mesh (a full 16 m cube around the
+    // sonar meshed 3-4x the volume for the same rays).
+    double validation_margin_m = 2.0;
     double validation_min_log_odds = 1.5;  // only confidently occupied surfaces reject echoes
     double validation_min_weight = 4.0;
 

@@ -1,29 +1,24 @@
 // sonarmap map DATASET --out DIR [--mode sonar|fusion] [--depth on|off] [--config FILE.yaml]
 //              [--voxel-m V] [--no-loops] [--no-volume] [--quiet]
-// Odometry (sonar: constant-velocity prior; fusion: VIO prior), loop closure and the pose
-// graph over keyframes, every scan's pose corrected, then the volume integrated once from the
-// optimised poses (so walls are never doubled). Writes trajectory.tum (optimised),
-// odometry.tum, keyframes.csv (optimised), loops.csv, mesh.ply, map.vdb and report.json.
+// The dataset pushed through engine::Pipeline (engine/dataset_run.hpp), the same code an
+// embedded pipeline runs online: odometry (sonar: constant-velocity prior; fusion: VIO prior),
+// loop closure and the pose graph over keyframes, the volume in keyframe submaps that follow the
+// optimised keyframes at the end (so walls are never doubled). Writes trajectory.tum
+// (optimised), odometry.tum, keyframes.csv (optimised), loops.csv, mesh.ply, map.vdb and
+// report.json.
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
-#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "engine/cli/commands.hpp"
-#include "engine/cli/metrics_json.hpp"
 #include "engine/cli/progress.hpp"
-#include "engine/integrate_run.hpp"
-#include "engine/loop_graph.hpp"
-#include "engine/odometry_run.hpp"
-#include "engine/outputs.hpp"
+#include "engine/dataset_run.hpp"
+#include "engine/pipeline.hpp"
 #include "engine/trajectory_metrics.hpp"
 #include "frontend/config.hpp"
-#include "io/atomic_file.hpp"
-#include "io/ply.hpp"
-#include "io/tum.hpp"
-#include "volume/sonar_volume.hpp"
+#include "io/dataset.hpp"
 
 namespace sonarmap::cli {
 namespace {
@@ -50,127 +45,64 @@ double Since(std::chrono::steady_clock::time_point start) {
 }
 
 int RunMap(const MapArgs& args) {
-    frontend::OdometryConfig odometry_config;
+    const auto start = std::chrono::steady_clock::now();
+    engine::PipelineConfig config;
     if (!args.config_file.empty()) {
         Result<frontend::OdometryConfig> loaded = frontend::LoadOdometryConfig(args.config_file);
         if (!loaded.ok()) return Fail(loaded.status());
-        odometry_config = *loaded;
+        config.odometry = *loaded;
     }
-    odometry_config.prior.kind =
-        args.mode == "fusion" ? frontend::PriorKind::kVio : frontend::PriorKind::kConstantVelocity;
-    odometry_config.depth.enabled = args.depth == "on";
+    config.mode = args.mode == "fusion" ? engine::MapMode::kFusion : engine::MapMode::kSonar;
+    config.depth = args.depth == "on";
+    config.loops = !args.no_loops;
+    config.volume = !args.no_volume;
+    config.volume_config.voxel_size_m = args.voxel_m;
     const Result<io::Dataset> dataset = io::Dataset::Open(args.dataset);
     if (!dataset.ok()) return Fail(dataset.status());
-    volume::VolumeConfig volume_config;
-    volume_config.voxel_size_m = args.voxel_m;
-    volume_config.keep_scans_for_submaps = false;  // integrated once, from the final poses
-    Result<volume::SonarVolume> volume =
-        volume::SonarVolume::Create(volume_config, dataset->info().sensor);
-    if (!volume.ok()) return Fail(volume.status());
-    std::error_code ec;
-    std::filesystem::create_directories(args.out_dir, ec);
-    if (ec) return Fail(IoError(args.out_dir + ": cannot create the folder: " + ec.message()));
-    const std::string out = args.out_dir + "/";
-    nlohmann::json report;
-    report["dataset"] = args.dataset;
-    report["mode"] = args.mode;
-    report["depth"] = args.depth;
-    const auto start = std::chrono::steady_clock::now();
+    Result<engine::Pipeline> pipeline =
+        engine::Pipeline::Create(engine::ConfigForDataset(*dataset, config));
+    if (!pipeline.ok()) return Fail(pipeline.status());
 
-    // 1. Odometry.
-    Progress odometry_progress("scans (odometry)", ProgressWanted(args.quiet));
-    Result<engine::OdometryRunResult> odometry = engine::RunOdometry(
-        *dataset, odometry_config,
-        [&](size_t done, size_t total) { odometry_progress.Update(done, total); });
-    odometry_progress.Finish();
-    if (!odometry.ok()) return Fail(odometry.status());
+    Progress progress("scans", ProgressWanted(args.quiet));
+    const Status ran = engine::RunDataset(
+        *dataset, &*pipeline, [&](size_t done, size_t total, const engine::PipelineStep&) {
+            progress.Update(done, total);
+        });
+    progress.Finish();
+    if (!ran.ok()) return Fail(ran);
+    const Status finished = pipeline->Finish();
+    if (!finished.ok()) return Fail(finished);
 
-    // 2. Loops and the pose graph.
-    std::vector<io::DepthSample> depth;
-    double z_surface_m = 0.0;
-    if (odometry_config.depth.enabled && dataset->info().depth) {
-        Result<std::vector<io::DepthSample>> loaded = dataset->LoadDepth();
-        if (!loaded.ok()) return Fail(loaded.status());
-        depth = std::move(loaded).value();
-        z_surface_m = dataset->info().depth->z_surface_m;
-    }
-    engine::LoopGraphConfig graph_config;
-    graph_config.loops_enabled = !args.no_loops;
-    graph_config.depth_factors = odometry_config.depth.enabled;
-    Result<engine::LoopGraphResult> graph =
-        engine::CloseLoops(*odometry, depth.empty() ? nullptr : &depth, z_surface_m, graph_config);
-    if (!graph.ok()) return Fail(graph.status());
-
-    Status written = io::WriteTum(out + "odometry.tum", odometry->T_world_sonar);
-    if (written.ok()) written = io::WriteTum(out + "trajectory.tum", graph->T_world_sonar);
-    if (written.ok()) {
-        written = engine::WriteKeyframesCsv(out + "keyframes.csv", odometry->keyframes,
-                                            graph->T_world_keyframe);
-    }
-    if (written.ok()) {
-        written = engine::WriteLoopsCsv(out + "loops.csv", odometry->keyframes, graph->candidates);
-    }
-    if (!written.ok()) return Fail(written);
-
-    // 3. The volume from the optimised poses.
-    double integrate_s = 0.0, mesh_s = 0.0;
-    if (!args.no_volume) {
-        Progress volume_progress("scans (volume)", ProgressWanted(args.quiet));
-        const auto integrate_start = std::chrono::steady_clock::now();
-        const Result<engine::IntegrationSummary> integrated = engine::IntegrateDataset(
-            *dataset, graph->T_world_sonar, "the optimised trajectory", &*volume, 0, {},
-            [&](size_t done, size_t total) { volume_progress.Update(done, total); });
-        volume_progress.Finish();
-        if (!integrated.ok()) return Fail(integrated.status());
-        integrate_s = Since(integrate_start);
-        const auto mesh_start = std::chrono::steady_clock::now();
-        const TriangleMesh mesh = volume->ExtractMesh();
-        mesh_s = Since(mesh_start);
-        written = io::WritePlyMesh(out + "mesh.ply", mesh);
-        if (written.ok()) written = volume->Save(out + "map.vdb");
-        if (!written.ok()) return Fail(written);
-        report["mesh_vertices"] = mesh.vertices.size();
-        report["mesh_triangles"] = mesh.triangles.size();
-    }
-
-    const double wall_s = Since(start);
-    const engine::OdometryRunSummary& s = odometry->summary;
-    report["scans"] = s.scans;
-    report["keyframes"] = s.keyframes;
-    report["loop_candidates"] = graph->candidates.size();
-    report["loops_accepted"] = graph->accepted;
-    report["optimizations"] = graph->optimizations;
-    report["timings_s"] = {{"odometry", s.odometry_s},
-                           {"loop_search_and_verification", graph->search_verify_s},
-                           {"optimization", graph->optimize_s},
-                           {"integration", integrate_s},
-                           {"meshing", mesh_s},
-                           {"total", wall_s}};
-    const double duration_s =
-        odometry->T_world_sonar.size() > 1
-            ? odometry->T_world_sonar.EndS() - odometry->T_world_sonar.StartS()
-            : 0.0;
-    report["real_time_factor"] = wall_s > 0.0 ? duration_s / wall_s : 0.0;
+    engine::SaveOptions save;
+    save.dataset = args.dataset;
+    std::optional<Trajectory> truth;
     if (dataset->info().groundtruth) {
-        const Result<Trajectory> truth = dataset->LoadGroundTruth();
-        if (!truth.ok()) return Fail(truth.status());
-        const auto before = engine::EvaluateTrajectory(odometry->T_world_sonar, *truth);
-        const auto after = engine::EvaluateTrajectory(graph->T_world_sonar, *truth);
-        if (before.ok()) report["odometry_metrics"] = TrajectoryMetricsJson(*before);
-        if (after.ok()) report["trajectory_metrics"] = TrajectoryMetricsJson(*after);
+        Result<Trajectory> loaded = dataset->LoadGroundTruth();
+        if (!loaded.ok()) return Fail(loaded.status());
+        truth = std::move(loaded).value();
+        save.T_world_sonar_truth = &*truth;
     }
-    written = io::WriteFileAtomically(out + "report.json", report.dump(2) + "\n");
-    if (!written.ok()) return Fail(written);
-    std::printf("mapped %zu scans (%zu keyframes) in %.1f s (%.1fx real time)\n", s.scans,
-                s.keyframes, wall_s, report["real_time_factor"].get<double>());
-    std::printf("  loops: %zu candidates, %d accepted; %d optimisations\n",
-                graph->candidates.size(), graph->accepted, graph->optimizations);
-    if (report.contains("trajectory_metrics")) {
-        std::printf("  end-point error %.3f m (odometry %.3f m), ATE %.3f m (odometry %.3f m)\n",
-                    report["trajectory_metrics"]["end_point_error_m"].get<double>(),
-                    report["odometry_metrics"]["end_point_error_m"].get<double>(),
-                    report["trajectory_metrics"]["ate_rmse_m"].get<double>(),
-                    report["odometry_metrics"]["ate_rmse_m"].get<double>());
+    save.wall_s = Since(start);  // mapping and the final optimisation; not meshing or writing
+    const Status saved = pipeline->Save(args.out_dir, save);
+    if (!saved.ok()) return Fail(saved);
+
+    const engine::PipelineSummary s = pipeline->Summary();
+    const Trajectory& odometry = pipeline->OdometryTrajectory();
+    const double duration_s = odometry.size() > 1 ? odometry.EndS() - odometry.StartS() : 0.0;
+    std::printf("mapped %zu scans (%zu keyframes) in %.1f s (%.1fx real time)\n", s.odometry.scans,
+                s.odometry.keyframes, save.wall_s,
+                save.wall_s > 0.0 ? duration_s / save.wall_s : 0.0);
+    std::printf("  loops: %zu candidates, %d accepted; %d optimisations\n", s.loop_candidates,
+                s.loops_accepted, s.optimizations);
+    if (truth) {
+        const auto before = engine::EvaluateTrajectory(odometry, *truth);
+        const auto after = engine::EvaluateTrajectory(pipeline->CorrectedTrajectory(), *truth);
+        if (before.ok() && after.ok()) {
+            std::printf(
+                "  end-point error %.3f m (odometry %.3f m), ATE %.3f m (odometry %.3f m)\n",
+                after->end_point_error_m, before->end_point_error_m, after->ate_rmse_m,
+                before->ate_rmse_m);
+        }
     }
     std::printf("  outputs in %s (trajectory.tum, loops.csv%s, report.json)\n",
                 args.out_dir.c_str(), args.no_volume ? "" : ", mesh.ply, map.vdb");

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "engine/cli/commands.hpp"
-#include "engine/cli/metrics_json.hpp"
 #include "engine/cli/progress.hpp"
+#include "engine/metrics_json.hpp"
 #include "engine/odometry_run.hpp"
 #include "engine/outputs.hpp"
 #include "engine/trajectory_metrics.hpp"
@@ -83,7 +83,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
         const Result<Trajectory> gt = dataset->LoadGroundTruth();
         if (!gt.ok()) return Fail(gt.status());
         const auto metrics = engine::EvaluateTrajectory(run->T_world_sonar, *gt);
-        if (metrics.ok()) j["groundtruth"] = TrajectoryMetricsJson(*metrics);
+        if (metrics.ok()) j["groundtruth"] = engine::TrajectoryMetricsJson(*metrics);
     }
     const std::string out = args.out_dir + "/";
     Status written = io::WriteTum(out + "odometry.tum", run->T_world_sonar);

@@ -28,7 +28,9 @@ fs::path TempDir(const std::string& name) {
     return dir;
 }
 
-// One short cave run (40 s, ~200 scans, ~15 m) shared by the tests of this suite.
+// One short cave run (80 s, 400 scans, ~22 m) shared by the tests of this suite. Long enough
+// for 10 and 20 m RTE segments: a 40 s run (~14 m) has only one or two 10 m segments, and
+// its RTE moved by +-0.2 points with changes that improved every long run.
 class OdometryRunTest : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
@@ -36,7 +38,7 @@ class OdometryRunTest : public ::testing::Test {
         sim::SimulateOptions options;
         options.scene = "cave_loop";
         options.seed = 1;
-        options.duration_s = 40.0;
+        options.duration_s = 80.0;
         const auto summary = sim::Simulate(options, (*dir_ / "cave").string());
         ASSERT_TRUE(summary.ok()) << summary.status().ToString();
     }
@@ -120,7 +122,7 @@ TEST(OdometryTest, EmptyAndNanScansAreSkippedWithFinitePoses) {
         if (i % 2 == 1) {
             for (float& r : scan.range.range_m) r = std::numeric_limits<float>::quiet_NaN();
         }
-        const Result<OdometryStep> step = odometry.Register(scan, std::nullopt, std::nullopt);
+        const Result<OdometryStep> step = odometry.Register(scan);
         ASSERT_TRUE(step.ok()) << step.status().ToString();
         EXPECT_EQ(step->points, 0);
         EXPECT_FALSE(step->registered);
@@ -131,7 +133,7 @@ TEST(OdometryTest, EmptyAndNanScansAreSkippedWithFinitePoses) {
     }
     Scan late;
     late.stamp_s = 0.1;  // before the last scan
-    EXPECT_FALSE(odometry.Register(late, std::nullopt, std::nullopt).ok());
+    EXPECT_FALSE(odometry.Register(late).ok());
 }
 
 TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {

@@ -1,6 +1,7 @@
 #include "synthetic_scans.hpp"
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 namespace sonarmap::volume::testing {
@@ -61,6 +62,56 @@ Scan RenderScan(const Raycaster& raycaster, const SensorModel& sensor,
         }
     }
     return scan;
+}
+
+Scan RenderFootprintScan(const Raycaster& raycaster, const SensorModel& sensor,
+                         const Eigen::Isometry3d& T_world_sonar, int index) {
+    constexpr double kSpan = 0.75;
+    const double step_h = sensor.fov_horizontal_deg / (sensor.width - 1);
+    const double step_v = sensor.fov_vertical_deg / (sensor.height - 1);
+    std::mt19937 rng(static_cast<unsigned>(1000 + index));
+    std::exponential_distribution<double> fading(1.0);
+    Scan scan;
+    scan.index = index;
+    scan.stamp_s = index / sensor.rate_hz;
+    scan.range = RangeImage(sensor.width, sensor.height);
+    for (int py = 0; py < sensor.height; ++py) {
+        for (int px = 0; px < sensor.width; ++px) {
+            double best = 0.0;
+            for (int ih = -1; ih <= 1; ++ih) {
+                for (int iv = -2; iv <= 2; ++iv) {
+                    const double uh = ih * kSpan, uv = 0.5 * iv * kSpan;  // in beam widths
+                    Ray ray;
+                    ray.origin = T_world_sonar.translation().cast<float>();
+                    ray.direction =
+                        (T_world_sonar.linear() *
+                         sensor.Direction(px + uh * sensor.beam_width_horizontal_deg / step_h,
+                                          py + uv * sensor.beam_width_vertical_deg / step_v))
+                            .cast<float>();
+                    const RayHit hit = raycaster.Cast(ray);
+                    const double power =
+                        std::exp(-4.0 * std::log(2.0) * (uh * uh + uv * uv)) * fading(rng);
+                    if (hit.hit() && sensor.IsValidRange(hit.range_m) && power > best) {
+                        best = power;
+                        scan.range.at(px, py) = hit.range_m;
+                    }
+                }
+            }
+        }
+    }
+    return scan;
+}
+
+TriangleMesh PlaneMesh(const Eigen::Vector3d& centre, const Eigen::Vector3d& normal,
+                       double half_m) {
+    const Eigen::Vector3d n = normal.normalized();
+    const Eigen::Vector3d a = n.unitOrthogonal(), b = n.cross(a);
+    TriangleMesh m;
+    for (const auto& [s, t] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+        m.vertices.push_back((centre + half_m * (s * a + t * b)).cast<float>());
+    }
+    m.triangles = {{0, 1, 2}, {0, 2, 3}};
+    return m;
 }
 
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& position, const Eigen::Vector3d& target) {

@@ -1,13 +1,13 @@
-// The trajectory metrics as they appear in the commands' report.json.
+// The trajectory metrics as they appear in report.json (the commands and engine::Pipeline).
 #pragma once
 
 #include <nlohmann/json.hpp>
 
 #include "engine/trajectory_metrics.hpp"
 
-namespace sonarmap::cli {
+namespace sonarmap::engine {
 
-inline nlohmann::json TrajectoryMetricsJson(const engine::TrajectoryMetrics& m) {
+inline nlohmann::json TrajectoryMetricsJson(const TrajectoryMetrics& m) {
     nlohmann::json j;
     j["path_length_m"] = m.path_length_m;
     j["rte_percent"] = m.rte_percent;
@@ -19,4 +19,4 @@ inline nlohmann::json TrajectoryMetricsJson(const engine::TrajectoryMetrics& m) 
     return j;
 }
 
-}  // namespace sonarmap::cli
+}  // namespace sonarmap::engine

@@ -1,0 +1,67 @@
+#include "engine/dataset_run.hpp"
+
+#include <algorithm>
+
+namespace sonarmap::engine {
+
+PipelineConfig ConfigForDataset(const io::Dataset& dataset, PipelineConfig base) {
+    const io::DatasetInfo& info = dataset.info();
+    base.sensor = info.sensor;
+    if (info.prior_odometry) base.T_sonar_camera = info.prior_odometry->T_sonar_camera;
+    if (info.depth) base.z_surface_m = info.depth->z_surface_m;
+    return base;
+}
+
+Status RunDataset(const io::Dataset& dataset, Pipeline* pipeline, const DatasetProgress& progress,
+                  size_t max_scans) {
+    const io::DatasetInfo& info = dataset.info();
+    const PipelineConfig& config = pipeline->config();
+    if (dataset.ScanCount() == 0) return InvalidArgument(dataset.directory() + ": no scans");
+    Trajectory priors;
+    if (info.prior_odometry) {
+        Result<Trajectory> loaded = dataset.LoadPriorOdometry();
+        if (!loaded.ok()) return loaded.status();
+        priors = std::move(loaded).value();
+    } else if (config.mode == MapMode::kFusion) {
+        return InvalidArgument(dataset.directory() +
+                               ": fusion mode (--prior vio) needs a prior_odometry entry in "
+                               "dataset.yaml, and this dataset has none");
+    }
+    std::vector<io::DepthSample> depth;
+    if (config.depth) {
+        if (!info.depth) {
+            return InvalidArgument(dataset.directory() +
+                                   ": --depth on needs depth.csv, and this dataset has none");
+        }
+        Result<std::vector<io::DepthSample>> loaded = dataset.LoadDepth();
+        if (!loaded.ok()) return loaded.status();
+        depth = std::move(loaded).value();
+    }
+
+    const size_t n = max_scans > 0 ? std::min(max_scans, dataset.ScanCount()) : dataset.ScanCount();
+    size_t next_prior = 0, next_depth = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const double stamp_s = dataset.scans()[i].stamp_s;
+        // Up to and including the first sample at or after the scan.
+        while (next_prior < priors.size() &&
+               (next_prior == 0 || priors[next_prior - 1].stamp_s < stamp_s)) {
+            SONARMAP_RETURN_IF_ERROR(
+                pipeline->PushPrior(priors[next_prior].stamp_s, priors[next_prior].pose));
+            ++next_prior;
+        }
+        while (next_depth < depth.size() &&
+               (next_depth == 0 || depth[next_depth - 1].stamp_s < stamp_s)) {
+            SONARMAP_RETURN_IF_ERROR(
+                pipeline->PushDepth(depth[next_depth].stamp_s, depth[next_depth].depth_m));
+            ++next_depth;
+        }
+        Result<Scan> scan = dataset.LoadScan(i);
+        if (!scan.ok()) return scan.status();
+        const Result<PipelineStep> step = pipeline->PushScan(std::move(scan).value());
+        if (!step.ok()) return step.status();
+        if (progress) progress(i + 1, n, *step);
+    }
+    return Status::Ok();
+}
+
+}  // namespace sonarmap::engine

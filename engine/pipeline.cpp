@@ -1,0 +1,419 @@
+#include "engine/pipeline.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "engine/metrics_json.hpp"
+#include "engine/outputs.hpp"
+#include "engine/sensor_aiding.hpp"
+#include "engine/trajectory_metrics.hpp"
+#include "frontend/odometry.hpp"
+#include "io/atomic_file.hpp"
+#include "io/ply.hpp"
+#include "io/tum.hpp"
+
+namespace sonarmap::engine {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point start) {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// "scan 12 (t = 3.400000 s)": how errors name a scan.
+std::string ScanName(size_t index, double stamp_s) {
+    char text[80];
+    std::snprintf(text, sizeof(text), "scan %zu (t = %.6f s)", index, stamp_s);
+    return text;
+}
+
+// Whether `scan` can be used: a stamp, a range image of the sensor's size with finite,
+// non-negative ranges and/or finite points. Empty is an error.
+Status ValidateScan(const Scan& scan, const SensorModel& sensor, const std::string& name) {
+    if (!std::isfinite(scan.stamp_s)) return InvalidArgument(name + ": the stamp is not finite");
+    if (scan.range.empty() && scan.points.empty()) {
+        return InvalidArgument(name + ": empty (neither a range image nor points)");
+    }
+    if (!scan.range.empty()) {
+        const RangeImage& image = scan.range;
+        if (image.width != sensor.width || image.height != sensor.height ||
+            image.range_m.size() != static_cast<size_t>(sensor.PixelCount())) {
+            return InvalidArgument(name + ": range image " + std::to_string(image.width) + " x " +
+                                   std::to_string(image.height) + " (" +
+                                   std::to_string(image.range_m.size()) +
+                                   " values), the sensor is " + std::to_string(sensor.width) +
+                                   " x " + std::to_string(sensor.height));
+        }
+        for (size_t i = 0; i < image.range_m.size(); ++i) {
+            if (!(std::isfinite(image.range_m[i]) && image.range_m[i] >= 0.0f)) {
+                return InvalidArgument(name + ": pixel (" + std::to_string(i % image.width) + ", " +
+                                       std::to_string(i / image.width) +
+                                       ") has a range that is negative or not finite");
+            }
+        }
+    }
+    for (size_t i = 0; i < scan.points.size(); ++i) {
+        if (!scan.points[i].allFinite()) {
+            return InvalidArgument(name + ": point " + std::to_string(i) + " is not finite");
+        }
+    }
+    if (!scan.intensity.empty() && scan.intensity.size() != scan.points.size()) {
+        return InvalidArgument(name + ": " + std::to_string(scan.intensity.size()) +
+                               " intensities for " + std::to_string(scan.points.size()) +
+                               " points");
+    }
+    return Status::Ok();
+}
+
+// The sonar's first pose (docs/odometry.md): attitude from the VIO when known, else level and
+// upright (x forward, z down: R = diag(1, -1, -1)); z from depth when used, else 0.
+Eigen::Isometry3d FirstPose(const SensorAiding& aiding, double stamp_s, bool use_depth) {
+    Eigen::Isometry3d T_world_sonar = Eigen::Isometry3d::Identity();
+    T_world_sonar.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+    if (const auto T_odom_sonar = aiding.OdomSonarAt(stamp_s)) {
+        T_world_sonar.linear() = T_odom_sonar->linear();
+    }
+    if (use_depth) {
+        if (const auto z0 = aiding.DepthZAt(stamp_s)) T_world_sonar.translation().z() = *z0;
+    }
+    return T_world_sonar;
+}
+
+// Whether two poses differ by more than `tolerance_m` or `tolerance_rad`.
+bool Moved(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double tolerance_m,
+           double tolerance_rad) {
+    const Eigen::Isometry3d delta = a.inverse() * b;
+    return delta.translation().norm() > tolerance_m ||
+           Eigen::AngleAxisd(delta.rotation()).angle() > tolerance_rad;
+}
+
+}  // namespace
+
+struct Pipeline::Impl {
+    Impl(const PipelineConfig& c, LoopGraph g)
+        : config(c),
+          odometry_config(c.EffectiveOdometry()),
+          aiding(odometry_config.prior, c.T_sonar_camera, c.z_surface_m),
+          graph(std::move(g)) {}
+
+    void Log(LogLevel level, const std::string& message) const {
+        if (log) log(level, message);
+    }
+
+    // C_k T_odo(t) with C_k the correction of the last keyframe (engine/loop_graph.hpp).
+    Eigen::Isometry3d Corrected(const Eigen::Isometry3d& T_world_sonar_odometry) const {
+        const std::vector<frontend::Keyframe>& keyframes = odometry->keyframes();
+        if (keyframes.empty() || graph.KeyframeCount() != keyframes.size()) {
+            return T_world_sonar_odometry;
+        }
+        return graph.T_world_keyframe().back() * keyframes.back().T_world_sonar.inverse() *
+               T_world_sonar_odometry;
+    }
+
+    PipelineConfig config;
+    frontend::OdometryConfig odometry_config;
+    SensorAiding aiding;
+    LoopGraph graph;
+    std::optional<frontend::Odometry> odometry;  // made at the first scan (its first pose)
+    std::optional<volume::SonarVolume> volume;
+    Trajectory T_world_sonar_odometry;
+    std::optional<double> previous_stamp_s;
+    PipelineSummary summary;
+    size_t iterations = 0;
+    double points = 0.0;
+    bool warned_points_only = false;
+    LogCallback log;
+};
+
+Result<Pipeline> Pipeline::Create(const PipelineConfig& config) {
+    std::string why;
+    if (!config.IsValid(&why)) return InvalidArgument("pipeline config: " + why);
+    Result<LoopGraph> graph = LoopGraph::Create(config.EffectiveGraph());
+    if (!graph.ok()) return graph.status();
+    auto impl = std::make_unique<Impl>(config, std::move(graph).value());
+    if (config.volume) {
+        Result<volume::SonarVolume> volume =
+            volume::SonarVolume::Create(config.EffectiveVolume(), config.sensor);
+        if (!volume.ok()) return volume.status();
+        impl->volume.emplace(std::move(volume).value());
+    }
+    return Pipeline(std::move(impl));
+}
+
+Pipeline::Pipeline(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Pipeline::Pipeline(Pipeline&&) noexcept = default;
+Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
+Pipeline::~Pipeline() = default;
+
+void Pipeline::SetLogCallback(LogCallback callback) { impl_->log = std::move(callback); }
+
+Status Pipeline::PushPrior(double stamp_s, const Eigen::Isometry3d& T_odom_camera) {
+    if (impl_->summary.finished) return InvalidArgument("prior pose pushed after Finish()");
+    return impl_->aiding.PushPrior(stamp_s, T_odom_camera);
+}
+
+Status Pipeline::PushDepth(double stamp_s, double depth_m) {
+    if (impl_->summary.finished) return InvalidArgument("depth sample pushed after Finish()");
+    return impl_->aiding.PushDepth(stamp_s, depth_m);
+}
+
+Result<PipelineStep> Pipeline::PushScan(Scan scan) {
+    Impl& s = *impl_;
+    const size_t index = s.T_world_sonar_odometry.size();
+    const std::string name = ScanName(index, scan.stamp_s);
+    if (s.summary.finished) return InvalidArgument(name + ": pushed after Finish()");
+    SONARMAP_RETURN_IF_ERROR(ValidateScan(scan, s.config.sensor, name));
+    if (s.previous_stamp_s && !(scan.stamp_s > *s.previous_stamp_s)) {
+        char previous[48];
+        std::snprintf(previous, sizeof(previous), "%.6f s", *s.previous_stamp_s);
+        return InvalidArgument(name + ": the stamp is not after the previous scan's (" + previous +
+                               ")");
+    }
+    scan.index = static_cast<int>(index);
+    const bool use_vio = s.odometry_config.prior.kind == frontend::PriorKind::kVio;
+    const bool use_depth = s.config.depth;
+    if (!s.odometry) {
+        s.odometry.emplace(s.odometry_config, s.config.sensor,
+                           FirstPose(s.aiding, scan.stamp_s, use_depth));
+    }
+
+    // 1. Odometry.
+    const frontend::ScanAiding aiding =
+        s.aiding.ForScan(scan.stamp_s, s.previous_stamp_s, use_vio, use_depth);
+    const Clock::time_point odometry_start = Clock::now();
+    const Result<frontend::OdometryStep> odometry = s.odometry->Register(scan, aiding);
+    s.summary.odometry.odometry_s += Since(odometry_start);
+    if (!odometry.ok())
+        return Status(odometry.status().code(), name + ": " + odometry.status().message());
+    SONARMAP_RETURN_IF_ERROR(
+        s.T_world_sonar_odometry.Append(scan.stamp_s, odometry->T_world_sonar));
+    s.previous_stamp_s = scan.stamp_s;
+    s.aiding.Forget(scan.stamp_s);
+    OdometryRunSummary& o = s.summary.odometry;
+    ++o.scans;
+    o.registered += odometry->registered ? 1 : 0;
+    o.skipped += odometry->skipped ? 1 : 0;
+    o.fallbacks += odometry->fallback ? 1 : 0;
+    if (odometry->registered) s.iterations += static_cast<size_t>(odometry->iterations);
+    s.points += odometry->points;
+    o.keyframes = s.odometry->keyframes().size();
+    o.mean_iterations = o.registered > 0 ? static_cast<double>(s.iterations) / o.registered : 0.0;
+    o.mean_points = s.points / o.scans;
+    o.final_threshold_m = s.odometry->ThresholdM();
+    o.scans_per_s = o.odometry_s > 0.0 ? o.scans / o.odometry_s : 0.0;
+
+    PipelineStep step;
+    step.scan_index = index;
+    step.T_world_sonar_odometry = odometry->T_world_sonar;
+    step.registered = odometry->registered;
+    step.skipped = odometry->skipped;
+    step.fallback = odometry->fallback;
+    step.keyframe = odometry->keyframe;
+    step.keyframe_index = static_cast<int>(s.odometry->keyframes().size()) - 1;
+
+    // 2. A keyframe joins the graph: loops for it, an optimisation per accepted loop.
+    if (odometry->keyframe) {
+        std::optional<double> z_world_m;
+        if (use_depth) z_world_m = aiding.z_world_depth_m;
+        const Result<KeyframeUpdate> update =
+            s.graph.AddKeyframe(s.odometry->keyframes(), z_world_m);
+        if (!update.ok())
+            return Status(update.status().code(), name + ": " + update.status().message());
+        step.loop_candidates = static_cast<int>(update->candidates.size());
+        step.loops_accepted = update->accepted;
+        for (const backend::LoopCandidate& c : update->candidates) {
+            if (!c.accepted) continue;
+            s.Log(LogLevel::kInfo, "loop accepted: keyframe " + std::to_string(c.query) + " -> " +
+                                       std::to_string(c.target) + " at " + name);
+        }
+        s.summary.loop_candidates = s.graph.candidates().size();
+        s.summary.loops_accepted = s.graph.accepted();
+        s.summary.optimizations = s.graph.optimizations();
+        s.summary.search_verify_s = s.graph.search_verify_s();
+        s.summary.optimize_s = s.graph.optimize_s();
+        if (update->accepted > 0 && s.config.update_volume_on_loop) {
+            SONARMAP_RETURN_IF_ERROR(UpdateVolume());
+        }
+    }
+    step.T_world_sonar = s.Corrected(odometry->T_world_sonar);
+
+    // 3. The volume, into the submap of the scan's keyframe.
+    if (s.volume && !scan.range.empty()) {
+        const Clock::time_point integrate_start = Clock::now();
+        const Result<volume::ScanStats> stats =
+            s.volume->Integrate(scan, step.T_world_sonar, step.keyframe_index);
+        s.summary.integrate_s += Since(integrate_start);
+        if (!stats.ok())
+            return Status(stats.status().code(), name + ": " + stats.status().message());
+        step.integrated = true;
+        step.suppressed_multipath = stats->suppressed_multipath;
+        ++s.summary.integrated_scans;
+        s.summary.suppressed_multipath += static_cast<size_t>(stats->suppressed_multipath);
+    } else if (s.volume && !s.warned_points_only) {
+        s.warned_points_only = true;
+        s.Log(LogLevel::kWarning, name +
+                                      " has points but no range image: the odometry uses it, "
+                                      "the volume does not (nor later such scans)");
+    }
+    return step;
+}
+
+Status Pipeline::UpdateVolume() {
+    Impl& s = *impl_;
+    if (!s.volume) return Status::Ok();
+    const std::vector<Eigen::Isometry3d>& T_world_keyframe = s.graph.T_world_keyframe();
+    // A submap moved by less than a tenth of a voxel (or 0.05 deg, 1.3 cm at 15 m) cannot
+    // double a wall; re-fusing the whole dive for it would cost a second integration.
+    const double tolerance_m = 0.1 * s.volume->config().voxel_size_m;
+    const double tolerance_rad = 0.05 * M_PI / 180.0;
+    bool moved = false;
+    for (const int id : s.volume->SubmapIds()) {
+        if (id < 0 || static_cast<size_t>(id) >= T_world_keyframe.size()) {
+            return Status(ErrorCode::kInternal,
+                          "volume submap " + std::to_string(id) + " has no keyframe");
+        }
+        const Result<Eigen::Isometry3d> anchor = s.volume->SubmapPose(id);
+        if (!anchor.ok()) return anchor.status();
+        if (!Moved(*anchor, T_world_keyframe[id], tolerance_m, tolerance_rad)) continue;
+        SONARMAP_RETURN_IF_ERROR(s.volume->MoveSubmap(id, T_world_keyframe[id]));
+        moved = true;
+    }
+    if (!moved) return Status::Ok();
+    const Clock::time_point start = Clock::now();
+    SONARMAP_RETURN_IF_ERROR(s.volume->Rebuild());
+    s.summary.integrate_s += Since(start);
+    ++s.summary.volume_rebuilds;
+    s.Log(LogLevel::kInfo, "volume re-fused at the optimised keyframes");
+    return Status::Ok();
+}
+
+Status Pipeline::Finish() {
+    Impl& s = *impl_;
+    if (s.summary.finished) return InvalidArgument("Finish() was already called");
+    if (s.T_world_sonar_odometry.empty()) return InvalidArgument("no scans: nothing to finish");
+    SONARMAP_RETURN_IF_ERROR(s.graph.Optimize());
+    s.summary.optimizations = s.graph.optimizations();
+    s.summary.optimize_s = s.graph.optimize_s();
+    SONARMAP_RETURN_IF_ERROR(UpdateVolume());
+    s.summary.finished = true;
+    return Status::Ok();
+}
+
+bool Pipeline::finished() const { return impl_->summary.finished; }
+size_t Pipeline::ScanCount() const { return impl_->T_world_sonar_odometry.size(); }
+
+std::optional<Eigen::Isometry3d> Pipeline::CurrentPose() const {
+    if (impl_->T_world_sonar_odometry.empty()) return std::nullopt;
+    return impl_->Corrected(impl_->T_world_sonar_odometry.poses().back().pose);
+}
+
+Trajectory Pipeline::CorrectedTrajectory() const {
+    if (impl_->T_world_sonar_odometry.empty()) return {};
+    Result<Trajectory> corrected = CorrectScanPoses(impl_->T_world_sonar_odometry, keyframes(),
+                                                    impl_->graph.T_world_keyframe());
+    // The inputs are the pipeline's own, consistent by construction.
+    assert(corrected.ok());
+    return corrected.ok() ? std::move(corrected).value() : Trajectory{};
+}
+
+const Trajectory& Pipeline::OdometryTrajectory() const { return impl_->T_world_sonar_odometry; }
+
+const std::vector<frontend::Keyframe>& Pipeline::keyframes() const {
+    static const std::vector<frontend::Keyframe> kNone;
+    return impl_->odometry ? impl_->odometry->keyframes() : kNone;
+}
+
+std::vector<Eigen::Isometry3d> Pipeline::KeyframePoses() const {
+    return impl_->graph.T_world_keyframe();
+}
+
+const std::vector<backend::LoopCandidate>& Pipeline::LoopCandidates() const {
+    return impl_->graph.candidates();
+}
+
+TriangleMesh Pipeline::ExtractMesh() {
+    if (!impl_->volume) return {};
+    const Clock::time_point start = Clock::now();
+    TriangleMesh mesh = impl_->volume->ExtractMesh();
+    impl_->summary.mesh_s = Since(start);
+    return mesh;
+}
+
+const volume::SonarVolume* Pipeline::volume() const {
+    return impl_->volume ? &*impl_->volume : nullptr;
+}
+
+PipelineSummary Pipeline::Summary() const {
+    PipelineSummary summary = impl_->summary;
+    if (impl_->volume) {
+        const volume::VolumeStats stats = impl_->volume->Stats();
+        summary.volume_memory_bytes = stats.grid_memory_bytes + stats.stored_scan_bytes;
+    }
+    return summary;
+}
+
+const PipelineConfig& Pipeline::config() const { return impl_->config; }
+
+Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) return IoError(out_dir + ": cannot create the folder: " + ec.message());
+    const std::string out = out_dir + "/";
+    const Trajectory corrected = CorrectedTrajectory();
+    SONARMAP_RETURN_IF_ERROR(io::WriteTum(out + "odometry.tum", impl_->T_world_sonar_odometry));
+    SONARMAP_RETURN_IF_ERROR(io::WriteTum(out + "trajectory.tum", corrected));
+    SONARMAP_RETURN_IF_ERROR(
+        WriteKeyframesCsv(out + "keyframes.csv", keyframes(), KeyframePoses()));
+    SONARMAP_RETURN_IF_ERROR(WriteLoopsCsv(out + "loops.csv", keyframes(), LoopCandidates()));
+
+    const PipelineConfig& config = impl_->config;
+    nlohmann::json report;
+    report["dataset"] = options.dataset;
+    report["mode"] = MapModeName(config.mode);
+    report["depth"] = config.depth ? "on" : "off";
+    report["finished"] = impl_->summary.finished;
+    if (impl_->volume) {
+        const TriangleMesh mesh = ExtractMesh();
+        SONARMAP_RETURN_IF_ERROR(io::WritePlyMesh(out + "mesh.ply", mesh));
+        SONARMAP_RETURN_IF_ERROR(impl_->volume->Save(out + "map.vdb"));
+        report["mesh_vertices"] = mesh.vertices.size();
+        report["mesh_triangles"] = mesh.triangles.size();
+    }
+    const PipelineSummary s = Summary();
+    report["scans"] = s.odometry.scans;
+    report["keyframes"] = s.odometry.keyframes;
+    report["odometry"] = {{"registered", s.odometry.registered},
+                          {"skipped", s.odometry.skipped},
+                          {"vio_fallbacks", s.odometry.fallbacks},
+                          {"mean_iterations", s.odometry.mean_iterations},
+                          {"mean_points", s.odometry.mean_points}};
+    report["loop_candidates"] = s.loop_candidates;
+    report["loops_accepted"] = s.loops_accepted;
+    report["optimizations"] = s.optimizations;
+    report["volume"] = {{"integrated_scans", s.integrated_scans},
+                        {"rebuilds", s.volume_rebuilds},
+                        {"suppressed_multipath", s.suppressed_multipath},
+                        {"memory_bytes", s.volume_memory_bytes}};
+    report["timings_s"] = {{"odometry", s.odometry.odometry_s},
+                           {"loop_search_and_verification", s.search_verify_s},
+                           {"optimization", s.optimize_s},
+                           {"integration", s.integrate_s},
+                           {"meshing", s.mesh_s},
+                           {"total", options.wall_s}};
+    const Trajectory& odometry = impl_->T_world_sonar_odometry;
+    const double duration_s = odometry.size() > 1 ? odometry.EndS() - odometry.StartS() : 0.0;
+    report["real_time_factor"] = options.wall_s > 0.0 ? duration_s / options.wall_s : 0.0;
+    if (options.T_world_sonar_truth != nullptr && !odometry.empty()) {
+        const auto before = EvaluateTrajectory(odometry, *options.T_world_sonar_truth);
+        const auto after = EvaluateTrajectory(corrected, *options.T_world_sonar_truth);
+        if (before.ok()) report["odometry_metrics"] = TrajectoryMetricsJson(*before);
+        if (after.ok()) report["trajectory_metrics"] = TrajectoryMetricsJson(*after);
+    }
+    return io::WriteFileAtomically(out + "report.json", report.dump(2) + "\n");
+}
+
+}  // namespace sonarmap::engine

@@ -1,0 +1,170 @@
+#include "engine/pipeline_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/trajectory.hpp"
+
+namespace sonarmap::engine {
+
+frontend::OdometryConfig PipelineConfig::EffectiveOdometry() const {
+    frontend::OdometryConfig c = odometry;
+    c.prior.kind = mode == MapMode::kFusion ? frontend::PriorKind::kVio
+                                            : frontend::PriorKind::kConstantVelocity;
+    c.depth.enabled = depth;
+    return c;
+}
+
+LoopGraphConfig PipelineConfig::EffectiveGraph() const {
+    LoopGraphConfig c = graph;
+    c.loops_enabled = loops;
+    c.depth_factors = depth;
+    return c;
+}
+
+volume::VolumeConfig PipelineConfig::EffectiveVolume() const {
+    volume::VolumeConfig c = volume_config;
+    c.keep_scans_for_submaps = true;  // the map follows the graph by re-fusing submaps
+    return c;
+}
+
+bool PipelineConfig::IsValid(std::string* why) const {
+    std::string problem;
+    if (!sensor.IsValid(&problem)) {
+        problem = "sensor: " + problem;
+    } else if (!IsValidPose(T_sonar_camera)) {
+        problem = "T_sonar_camera is not a finite rigid motion";
+    } else if (!std::isfinite(z_surface_m)) {
+        problem = "z_surface_m is not finite";
+    } else if (!EffectiveOdometry().IsValid(&problem)) {
+        problem = "odometry: " + problem;
+    } else if (!EffectiveGraph().IsValid(&problem)) {
+        // The message names the part already.
+    } else if (volume && !EffectiveVolume().IsValid(&problem)) {
+        problem = "volume: " + problem;
+    }
+    if (why != nullptr) *why = problem;
+    return problem.empty();
+}
+
+const char* MapModeName(MapMode mode) { return mode == MapMode::kFusion ? "fusion" : "sonar"; }
+
+namespace {
+
+// Decodes a scalar of type T at `node`; false on a bad type.
+template <typename T>
+bool Scalar(const YAML::Node& node, T* value) {
+    return node.IsScalar() && YAML::convert<T>::decode(node, *value);
+}
+
+Status ParseSensor(const YAML::Node& node, const std::string& where, SensorModel* sensor) {
+    if (!node.IsMap()) return ParseError(where + ": key 'sensor': expected a map");
+    for (const auto& entry : node) {
+        const std::string key = entry.first.as<std::string>();
+        bool ok = false;
+        if (key == "width") {
+            ok = Scalar(entry.second, &sensor->width);
+        } else if (key == "height") {
+            ok = Scalar(entry.second, &sensor->height);
+        } else if (key == "fov_horizontal_deg") {
+            ok = Scalar(entry.second, &sensor->fov_horizontal_deg);
+        } else if (key == "fov_vertical_deg") {
+            ok = Scalar(entry.second, &sensor->fov_vertical_deg);
+        } else if (key == "range_min_m") {
+            ok = Scalar(entry.second, &sensor->range_min_m);
+        } else if (key == "range_max_m") {
+            ok = Scalar(entry.second, &sensor->range_max_m);
+        } else if (key == "rate_hz") {
+            ok = Scalar(entry.second, &sensor->rate_hz);
+        } else {
+            return ParseError(where + ": unknown key 'sensor." + key + "'");
+        }
+        if (!ok) return ParseError(where + ": key 'sensor." + key + "': bad value");
+    }
+    return Status::Ok();
+}
+
+// [tx, ty, tz, qx, qy, qz, qw] -> T (quaternion normalised).
+Status ParsePose(const YAML::Node& node, const std::string& where, Eigen::Isometry3d* T) {
+    double v[7];
+    if (!node.IsSequence() || node.size() != 7) {
+        return ParseError(where + ": key 'T_sonar_camera': expected [tx, ty, tz, qx, qy, qz, qw]");
+    }
+    for (size_t i = 0; i < 7; ++i) {
+        if (!Scalar(node[i], &v[i]) || !std::isfinite(v[i])) {
+            return ParseError(where + ": key 'T_sonar_camera': entry " + std::to_string(i) +
+                              " is not a finite number");
+        }
+    }
+    const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+    if (!(q.norm() > 0.9 && q.norm() < 1.1)) {
+        return ParseError(where + ": key 'T_sonar_camera': the quaternion is not a unit one");
+    }
+    T->setIdentity();
+    T->linear() = q.normalized().toRotationMatrix();
+    T->translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    return Status::Ok();
+}
+
+}  // namespace
+
+Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
+    YAML::Node root;
+    try {
+        root = YAML::LoadFile(path);
+    } catch (const YAML::BadFile&) {
+        return NotFound(path + ": cannot read the pipeline config");
+    } catch (const YAML::Exception& e) {
+        return ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    PipelineConfig config;
+    if (root.IsNull()) return config;
+    if (!root.IsMap()) return ParseError(path + ": the pipeline config must be a YAML map");
+    for (const auto& entry : root) {
+        const std::string key = entry.first.as<std::string>();
+        const YAML::Node& value = entry.second;
+        bool ok = true;
+        if (key == "mode") {
+            std::string mode;
+            ok = Scalar(value, &mode) && (mode == "sonar" || mode == "fusion");
+            config.mode = mode == "fusion" ? MapMode::kFusion : MapMode::kSonar;
+        } else if (key == "depth") {
+            ok = Scalar(value, &config.depth);
+        } else if (key == "loops") {
+            ok = Scalar(value, &config.loops);
+        } else if (key == "volume") {
+            ok = Scalar(value, &config.volume);
+        } else if (key == "voxel_size_m") {
+            ok = Scalar(value, &config.volume_config.voxel_size_m);
+        } else if (key == "z_surface_m") {
+            ok = Scalar(value, &config.z_surface_m);
+        } else if (key == "T_sonar_camera") {
+            SONARMAP_RETURN_IF_ERROR(ParsePose(value, path, &config.T_sonar_camera));
+        } else if (key == "sensor") {
+            SONARMAP_RETURN_IF_ERROR(ParseSensor(value, path, &config.sensor));
+        } else if (key == "odometry_config") {
+            std::string file;
+            ok = Scalar(value, &file);
+            if (ok) {
+                std::filesystem::path resolved(file);
+                if (resolved.is_relative()) {
+                    resolved = std::filesystem::path(path).parent_path() / resolved;
+                }
+                Result<frontend::OdometryConfig> odometry =
+                    frontend::LoadOdometryConfig(resolved.string());
+                if (!odometry.ok()) return odometry.status();
+                config.odometry = *odometry;
+            }
+        } else {
+            return ParseError(path + ": unknown key '" + key + "'");
+        }
+        if (!ok) return ParseError(path + ": key '" + key + "': bad value");
+    }
+    std::string why;
+    if (!config.IsValid(&why)) return InvalidArgument(path + ": " + why);
+    return config;
+}
+
+}  // namespace sonarmap::engine

@@ -1,0 +1,64 @@
+// Configuration of engine::Pipeline: the parts of each component bundled in one plain struct,
+// with the few switches users change (mode, depth, loops, volume) on top. The switches win
+// over the sub-configs' own fields (odometry.prior.kind, odometry.depth.enabled,
+// graph.depth_factors, graph.loops_enabled), so a YAML odometry config cannot contradict the
+// command line.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+
+#include "core/sensor_model.hpp"
+#include "engine/loop_graph.hpp"
+#include "frontend/config.hpp"
+#include "volume/volume_config.hpp"
+
+namespace sonarmap::engine {
+
+enum class MapMode {
+    kSonar,   // "Sonar PGO": constant-velocity prior, sonar odometry, loops
+    kFusion,  // "Fusion PGO": VIO prior (PushPrior), sonar odometry, loops
+};
+
+struct PipelineConfig {
+    MapMode mode = MapMode::kSonar;
+    bool depth = false;  // pressure depth (PushDepth) in the odometry and as graph factors
+    bool loops = true;   // loop search and verification; the graph is optimised either way
+    bool volume = true;  // integrate the volume (mesh, map.vdb); false: trajectory only
+
+    SensorModel sensor;  // the range images' geometry; scans of another size are errors
+    // Camera -> sonar extrinsic of the VIO prior: p_sonar = T_sonar_camera p_camera.
+    Eigen::Isometry3d T_sonar_camera = Eigen::Isometry3d::Identity();
+    double z_surface_m = 0.0;  // z_world = z_surface_m - depth_m (depth positive down)
+
+    frontend::OdometryConfig odometry;
+    LoopGraphConfig graph;
+    volume::VolumeConfig volume_config;
+    // After each accepted loop, move the volume's submaps to the optimised keyframes and
+    // re-fuse them (Pipeline::UpdateVolume), so the online mesh never shows doubled walls.
+    // Costs a re-integration of the whole dive per loop; off, the map follows at Finish().
+    bool update_volume_on_loop = false;
+
+    // Applies the switches above to the sub-configs.
+    frontend::OdometryConfig EffectiveOdometry() const;
+    LoopGraphConfig EffectiveGraph() const;
+    volume::VolumeConfig EffectiveVolume() const;
+
+    // Says which field is wrong (sensor, extrinsic, z_surface, or a sub-config).
+    [[nodiscard]] bool IsValid(std::string* why) const;
+};
+
+const char* MapModeName(MapMode mode);
+
+// Reads a pipeline configuration file (YAML; every key optional, defaults as above):
+//   mode: sonar | fusion          depth: false       loops: true        volume: true
+//   voxel_size_m: 0.10            z_surface_m: 0.0
+//   T_sonar_camera: [tx, ty, tz, qx, qy, qz, qw]      (metres; quaternion x y z w)
+//   sensor: {width: 256, height: 64, fov_horizontal_deg: 90, fov_vertical_deg: 40,
+//            range_min_m: 0.3, range_max_m: 15, rate_hz: 5}
+//   odometry_config: odometry.yaml   (frontend::LoadOdometryConfig; relative to this file)
+// A missing file is NotFound; malformed YAML, unknown keys and bad values are ParseError or
+// InvalidArgument naming the file and the key.
+[[nodiscard]] Result<PipelineConfig> LoadPipelineConfig(const std::string& path);
+
+}  // namespace sonarmap::engine

@@ -1,0 +1,312 @@
+#include "engine/pipeline.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "engine/dataset_run.hpp"
+#include "io/dataset.hpp"
+#include "sim/simulate.hpp"
+
+namespace sonarmap::engine {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+    return fs::temp_directory_path() /
+           ("sonarmap_pipeline_test_" + name + "_" + std::to_string(::getpid()));
+}
+
+// A 60 m cave dive, in and back out (the way out revisits the way in), with VIO and depth.
+class PipelineTest : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        dir_ = new fs::path(TempDir("cave"));
+        fs::remove_all(*dir_);
+        sim::SimulateOptions options;
+        options.scene = "cave_loop";
+        options.seed = 1;
+        options.length_m = 60.0;
+        ASSERT_TRUE(sim::Simulate(options, dir_->string()).ok());
+        // Offline, once for the suite: the dataset loop behind `sonarmap map`, with the volume.
+        const auto dataset = io::Dataset::Open(dir_->string());
+        ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+        PipelineConfig config = FusionConfig(*dataset);
+        config.volume = true;
+        config.volume_config.voxel_size_m = 0.2;  // fast
+        auto pipeline = Pipeline::Create(config);
+        ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+        offline_ = new Pipeline(std::move(pipeline).value());
+        log_ = new std::vector<std::string>;
+        offline_->SetLogCallback([](LogLevel, const std::string& m) { log_->push_back(m); });
+        ASSERT_TRUE(RunDataset(*dataset, offline_).ok());
+        online_mesh_vertices_ = offline_->ExtractMesh().vertices.size();
+        ASSERT_TRUE(offline_->Finish().ok());
+    }
+    static void TearDownTestSuite() {
+        fs::remove_all(*dir_);
+        delete dir_;
+        delete offline_;
+        delete log_;
+    }
+    static PipelineConfig FusionConfig(const io::Dataset& dataset) {
+        PipelineConfig config;
+        config.mode = MapMode::kFusion;
+        config.depth = true;
+        config.volume = false;  // the trajectory does not depend on the volume
+        return ConfigForDataset(dataset, config);
+    }
+    static fs::path* dir_;
+    static Pipeline* offline_;
+    static std::vector<std::string>* log_;
+    static size_t online_mesh_vertices_;  // before Finish()
+};
+
+fs::path* PipelineTest::dir_ = nullptr;
+Pipeline* PipelineTest::offline_ = nullptr;
+std::vector<std::string>* PipelineTest::log_ = nullptr;
+size_t PipelineTest::online_mesh_vertices_ = 0;
+
+// One sample of the live stream: what arrives when.
+struct Event {
+    double arrival_s = 0.0;
+    enum Kind { kPrior, kDepth, kScan } kind = kPrior;
+    size_t index = 0;
+};
+
+TEST_F(PipelineTest, OnlineStreamGivesTheOfflineTrajectoryBitForBit) {
+    const auto dataset = io::Dataset::Open(dir_->string());
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+
+    ASSERT_NE(offline_, nullptr);
+    const Pipeline& offline = *offline_;
+    // Online (without the volume: the trajectory does not depend on it): every sensor delivers at
+    // its own stamp, the sonar 0.1 s late (its processing), all merged in arrival order, as a
+    // vehicle would call the pipeline.
+    const auto priors = dataset->LoadPriorOdometry();
+    const auto depth = dataset->LoadDepth();
+    ASSERT_TRUE(priors.ok() && depth.ok());
+    std::vector<Event> events;
+    for (size_t i = 0; i < priors->size(); ++i) {
+        events.push_back({(*priors)[i].stamp_s, Event::kPrior, i});
+    }
+    for (size_t i = 0; i < depth->size(); ++i) {
+        events.push_back({(*depth)[i].stamp_s, Event::kDepth, i});
+    }
+    for (size_t i = 0; i < dataset->ScanCount(); ++i) {
+        events.push_back({dataset->scans()[i].stamp_s + 0.1, Event::kScan, i});
+    }
+    std::stable_sort(events.begin(), events.end(),
+                     [](const Event& a, const Event& b) { return a.arrival_s < b.arrival_s; });
+    auto online = Pipeline::Create(FusionConfig(*dataset));
+    ASSERT_TRUE(online.ok());
+    int loops_seen = 0;
+    for (const Event& e : events) {
+        if (e.kind == Event::kPrior) {
+            ASSERT_TRUE(
+                online->PushPrior((*priors)[e.index].stamp_s, (*priors)[e.index].pose).ok());
+        } else if (e.kind == Event::kDepth) {
+            ASSERT_TRUE(
+                online->PushDepth((*depth)[e.index].stamp_s, (*depth)[e.index].depth_m).ok());
+        } else {
+            auto scan = dataset->LoadScan(e.index);
+            ASSERT_TRUE(scan.ok());
+            const auto step = online->PushScan(std::move(scan).value());
+            ASSERT_TRUE(step.ok()) << step.status().ToString();
+            EXPECT_EQ(step->scan_index, e.index);
+            loops_seen += step->loops_accepted;
+            // The pose reported now is the one CurrentPose() gives.
+            EXPECT_TRUE(online->CurrentPose()->isApprox(step->T_world_sonar, 0.0));
+        }
+    }
+    ASSERT_TRUE(online->Finish().ok());
+
+    EXPECT_GT(loops_seen, 0) << "the way out must close loops with the way in";
+    EXPECT_EQ(online->Summary().loops_accepted, offline.Summary().loops_accepted);
+    EXPECT_EQ(online->keyframes().size(), offline.keyframes().size());
+    const Trajectory a = offline.CorrectedTrajectory();
+    const Trajectory b = online->CorrectedTrajectory();
+    ASSERT_EQ(a.size(), dataset->ScanCount());
+    ASSERT_EQ(b.size(), a.size());
+    double worst_m = 0.0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        ASSERT_EQ(a[i].stamp_s, b[i].stamp_s);
+        worst_m =
+            std::max(worst_m, (a[i].pose.matrix() - b[i].pose.matrix()).cwiseAbs().maxCoeff());
+    }
+    EXPECT_EQ(worst_m, 0.0) << "online and offline differ by up to " << worst_m;
+    // The loops moved the trajectory: corrected and odometry differ somewhere.
+    const Trajectory& odometry = online->OdometryTrajectory();
+    EXPECT_GT(
+        (odometry.poses().back().pose.translation() - b.poses().back().pose.translation()).norm(),
+        1e-4);
+}
+
+TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutputs) {
+    ASSERT_NE(offline_, nullptr);
+    Pipeline* pipeline = offline_;
+    const auto dataset = io::Dataset::Open(dir_->string());
+    ASSERT_TRUE(dataset.ok());
+    EXPECT_GT(online_mesh_vertices_, 0u) << "the online mesh is usable";
+    const PipelineSummary summary = pipeline->Summary();
+    ASSERT_GT(summary.loops_accepted, 0);
+    EXPECT_EQ(summary.volume_rebuilds, 1u) << "moved once, at Finish()";
+    EXPECT_EQ(summary.integrated_scans, dataset->ScanCount());
+    EXPECT_FALSE(log_->empty()) << "accepted loops are logged";
+
+    // Every submap sits at its keyframe's optimised pose.
+    const volume::SonarVolume* volume = pipeline->volume();
+    ASSERT_NE(volume, nullptr);
+    const std::vector<Eigen::Isometry3d> keyframes = pipeline->KeyframePoses();
+    ASSERT_EQ(volume->SubmapIds().size(), keyframes.size());
+    for (const int id : volume->SubmapIds()) {
+        const auto anchor = volume->SubmapPose(id);
+        ASSERT_TRUE(anchor.ok());
+        EXPECT_LE((anchor->translation() - keyframes[id].translation()).norm(), 0.1 * 0.2);
+    }
+
+    const fs::path out = TempDir("save");
+    fs::remove_all(out);
+    ASSERT_TRUE(pipeline->Save(out.string()).ok());
+    for (const char* file : {"trajectory.tum", "odometry.tum", "keyframes.csv", "loops.csv",
+                             "mesh.ply", "map.vdb", "report.json"}) {
+        EXPECT_TRUE(fs::exists(out / file)) << file;
+    }
+    fs::remove_all(out);
+}
+
+// A tiny synthetic stream for the error cases: a flat wall ahead.
+Scan WallScan(double stamp_s, const SensorModel& sensor) {
+    Scan scan;
+    scan.stamp_s = stamp_s;
+    scan.range = RangeImage(sensor.width, sensor.height);
+    for (int py = 0; py < sensor.height; ++py) {
+        for (int px = 0; px < sensor.width; ++px) {
+            const Eigen::Vector3d d = sensor.Direction(px, py);
+            scan.range.at(px, py) = static_cast<float>(5.0 / d.x());
+        }
+    }
+    return scan;
+}
+
+PipelineConfig SmallConfig() {
+    PipelineConfig config;
+    config.volume = false;
+    return config;
+}
+
+TEST(PipelineErrorsTest, InvalidConfigurationIsRefusedBeforeAnyScan) {
+    PipelineConfig config = SmallConfig();
+    config.sensor.width = 0;
+    auto pipeline = Pipeline::Create(config);
+    ASSERT_FALSE(pipeline.ok());
+    EXPECT_EQ(pipeline.status().code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(pipeline.status().message().find("sensor"), std::string::npos);
+
+    config = SmallConfig();
+    config.graph.loops.min_keyframe_gap = 5;  // not above the submap window
+    pipeline = Pipeline::Create(config);
+    ASSERT_FALSE(pipeline.ok());
+    EXPECT_NE(pipeline.status().message().find("min_keyframe_gap"), std::string::npos);
+
+    config = SmallConfig();
+    config.T_sonar_camera.matrix()(0, 3) = std::nan("");
+    EXPECT_FALSE(Pipeline::Create(config).ok());
+}
+
+TEST(PipelineErrorsTest, BadSamplesAreClearErrorsAndLeaveThePipelineUsable) {
+    const PipelineConfig config = SmallConfig();
+    auto pipeline = Pipeline::Create(config);
+    ASSERT_TRUE(pipeline.ok());
+    EXPECT_FALSE(pipeline->CurrentPose().has_value());
+    EXPECT_FALSE(pipeline->Finish().ok()) << "nothing to finish before a scan";
+
+    Eigen::Isometry3d nan_pose = Eigen::Isometry3d::Identity();
+    nan_pose.translation().x() = std::nan("");
+    Status status = pipeline->PushPrior(1.0, nan_pose);
+    EXPECT_EQ(status.code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(status.message().find("prior pose at 1.000000 s"), std::string::npos)
+        << status.message();
+    ASSERT_TRUE(pipeline->PushPrior(1.0, Eigen::Isometry3d::Identity()).ok());
+    status = pipeline->PushPrior(0.5, Eigen::Isometry3d::Identity());
+    EXPECT_NE(status.message().find("not after the previous"), std::string::npos);
+    EXPECT_FALSE(pipeline->PushPrior(std::nan(""), Eigen::Isometry3d::Identity()).ok());
+    EXPECT_FALSE(pipeline->PushDepth(2.0, std::numeric_limits<double>::infinity()).ok());
+    ASSERT_TRUE(pipeline->PushDepth(2.0, 10.0).ok());
+    EXPECT_FALSE(pipeline->PushDepth(2.0, 10.0).ok()) << "same stamp twice";
+
+    // Scans: empty, wrong size, NaN range, NaN point, NaN stamp.
+    Scan empty;
+    empty.stamp_s = 1.0;
+    auto step = pipeline->PushScan(empty);
+    ASSERT_FALSE(step.ok());
+    EXPECT_NE(step.status().message().find("scan 0 (t = 1.000000 s): empty"), std::string::npos)
+        << step.status().message();
+    Scan small;
+    small.stamp_s = 1.0;
+    small.range = RangeImage(16, 8);
+    step = pipeline->PushScan(small);
+    ASSERT_FALSE(step.ok());
+    EXPECT_NE(step.status().message().find("16 x 8"), std::string::npos);
+    Scan nan_range = WallScan(1.0, config.sensor);
+    nan_range.range.at(3, 2) = std::nanf("");
+    step = pipeline->PushScan(nan_range);
+    ASSERT_FALSE(step.ok());
+    EXPECT_NE(step.status().message().find("pixel (3, 2)"), std::string::npos);
+    Scan nan_point;
+    nan_point.stamp_s = 1.0;
+    nan_point.points = {Eigen::Vector3f(1, 2, 3), Eigen::Vector3f(std::nanf(""), 0, 0)};
+    step = pipeline->PushScan(nan_point);
+    ASSERT_FALSE(step.ok());
+    EXPECT_NE(step.status().message().find("point 1"), std::string::npos);
+    EXPECT_FALSE(pipeline->PushScan(WallScan(std::nan(""), config.sensor)).ok());
+    EXPECT_EQ(pipeline->ScanCount(), 0u) << "rejected scans leave no trace";
+
+    // Good scans, then one out of order: the error names it and the previous stamp.
+    ASSERT_TRUE(pipeline->PushScan(WallScan(1.0, config.sensor)).ok());
+    ASSERT_TRUE(pipeline->PushScan(WallScan(1.2, config.sensor)).ok());
+    step = pipeline->PushScan(WallScan(1.1, config.sensor));
+    ASSERT_FALSE(step.ok());
+    EXPECT_EQ(step.status().code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(step.status().message().find("scan 2 (t = 1.100000 s)"), std::string::npos)
+        << step.status().message();
+    EXPECT_NE(step.status().message().find("1.200000"), std::string::npos);
+    ASSERT_TRUE(pipeline->PushScan(WallScan(1.4, config.sensor)).ok());
+    EXPECT_EQ(pipeline->ScanCount(), 3u);
+    EXPECT_EQ(pipeline->CorrectedTrajectory().size(), 3u);
+
+    // After Finish(): no more samples.
+    ASSERT_TRUE(pipeline->Finish().ok());
+    EXPECT_FALSE(pipeline->Finish().ok());
+    step = pipeline->PushScan(WallScan(2.0, config.sensor));
+    ASSERT_FALSE(step.ok());
+    EXPECT_NE(step.status().message().find("after Finish()"), std::string::npos);
+    EXPECT_FALSE(pipeline->PushPrior(3.0, Eigen::Isometry3d::Identity()).ok());
+}
+
+TEST(PipelineErrorsTest, FusionOnADatasetWithoutPriorIsAnError) {
+    const fs::path dir = TempDir("noprior");
+    fs::remove_all(dir);
+    auto writer = io::DatasetWriter::Create(dir.string(), SensorModel{});
+    ASSERT_TRUE(writer.ok());
+    ASSERT_TRUE(writer->AddScan(WallScan(0.0, SensorModel{})).ok());
+    ASSERT_TRUE(writer->Finish().ok());
+    const auto dataset = io::Dataset::Open(dir.string());
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+    PipelineConfig config = SmallConfig();
+    config.mode = MapMode::kFusion;
+    auto pipeline = Pipeline::Create(ConfigForDataset(*dataset, config));
+    ASSERT_TRUE(pipeline.ok());
+    const Status status = RunDataset(*dataset, &*pipeline);
+    EXPECT_EQ(status.code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(status.message().find("prior_odometry"), std::string::npos);
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sonarmap::engine
