@@ -16,12 +16,13 @@ namespace {
 
 using namespace sonarmap;
 
-// 60 consecutive scans (12 s at 5 Hz) of the cave loop.
+// 300 consecutive scans (60 s at 5 Hz) of the cave loop: long enough that most of the timed
+// scans are past the start-up transient (the adaptive threshold starts at a 1.5 m gate).
 const std::vector<Scan>& Scans() {
     static const std::vector<Scan> scans = [] {
         std::vector<Scan> out;
         sim::SceneOptions options;
-        options.duration_s = 14.0;
+        options.duration_s = 62.0;
         const Result<sim::Scene> scene = sim::BuildScene("cave_loop", options);
         if (!scene.ok()) return out;
         Raycaster raycaster;
@@ -33,7 +34,7 @@ const std::vector<Scan>& Scans() {
         if (!raycaster.Commit().ok()) return out;
         const SensorModel sensor = SensorModel::Sonar3D15Navigation();
         const sim::SonarSimulator simulator(sensor, raycaster, materials, sim::SonarSimConfig{});
-        for (int i = 0; i < 60; ++i) {
+        for (int i = 0; i < 300; ++i) {
             Scan scan;
             scan.index = i;
             scan.stamp_s = 0.2 * (i + 1);
@@ -79,7 +80,8 @@ void BM_OdometryRegister(benchmark::State& state) {
     state.counters["points_per_scan"] = registered > 0 ? points / registered : 0.0;
     state.counters["icp_iterations"] = registered > 0 ? iterations / registered : 0.0;
 }
-BENCHMARK(BM_OdometryRegister)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Every scan of the sequence once, start-up transient included.
+BENCHMARK(BM_OdometryRegister)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(300);
 
 void BM_Preprocess(benchmark::State& state) {
     const std::vector<Scan>& scans = Scans();

@@ -39,14 +39,15 @@ struct RegistrationConfig {
     // run (RTE with VIO / sonar-only, mean iterations with VIO): 1e-3: 0.83 / 1.38 %, 2.3;
     // 3e-4: 0.26 / 0.68 %, 5.9; 1e-4 (KISS-ICP's): 0.11 / 0.42 %, 14.6 (2.5x the cost).
     double convergence_step = 3e-4;
-    // Coarse to fine: the first steps use every coarse_stride-th source point, until a step is
-    // below coarse_step; then every point until convergence (1 = always every point). A step
-    // of 1 cm moves the estimate less than the range noise, the last steps settle it at full
-    // density, so the result is that of the dense source at ~half the cost.
+    // Coarse to fine: the first steps use every coarse_stride-th source point; the stride
+    // halves once a step is below coarse_step (stride / coarse_stride)^2 (1 cm on every 4th
+    // point, 2.5 mm on every 2nd), and the last steps use every point until convergence
+    // (1 = always every point). The steps that settle the result see the dense source; on an
+    // 80 s cave run this matched the all-points RTE (0.27 % with VIO) at fewer point visits.
     int coarse_stride = 4;
     double coarse_step = 1e-2;
     // Residual: point-to-point (KISS-ICP) by default; point-to-plane against the local map's
-    // voxel normals where a voxel is planar (point-to-point elsewhere) as an option. See
+    // voxel normals where a voxel is planar (no residual elsewhere) as an option. See
     // docs/odometry.md for the measured difference.
     bool point_to_plane = false;
     int min_points = 100;          // scans with fewer valid points are skipped and counted

@@ -237,7 +237,10 @@ RegistrationResult RegisterScan(const std::vector<Eigen::Vector3d>& source_sonar
         const double step = SensorStepNorm(dx, result.T_world_sonar.translation());
         result.T_world_sonar = ExpSe3(dx) * result.T_world_sonar;
         if (stride > 1) {
-            if (step < config.coarse_step) stride = 1;
+            // Halve the stride once the step is below coarse_step (stride / coarse_stride)^2:
+            // 1 cm on every 4th point, 2.5 mm on every 2nd, then every point to convergence.
+            const double level = static_cast<double>(stride) / std::max(1, config.coarse_stride);
+            if (step < config.coarse_step * level * level) stride /= 2;
             continue;
         }
         if (step < config.convergence_step) {

@@ -8,7 +8,8 @@
 //   r_i = n_i . (T p_i - q_i),    J_i = [ n_i^T , (T p_i x n_i)^T ]                     (1b)
 // Geman-McClure weight with kernel scale kappa (KISS-ICP: kappa = sigma / 3):
 //   w_i = kappa^2 / (kappa + |r_i|^2)^2                                                (2)
-// The first steps use every registration.coarse_stride-th source point (coarse to fine).
+// The first steps use every registration.coarse_stride-th source point, then every 2nd, ...
+// (coarse to fine, config.hpp).
 // Depth residual (z up; t = translation of T, the sonar origin in the world):
 //   r_d = t_z - z_depth,    J_d = [ 0 0 1 , t_y  -t_x  0 ]                             (3)
 // (from t' = t + phi x t + rho, so dt'_z / dphi = t x e_z). Gravity residual (the world's up
