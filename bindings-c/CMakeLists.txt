@@ -5,7 +5,7 @@ if(NOT version_line MATCHES "\"${PROJECT_VERSION}\"")
     message(FATAL_ERROR "sonarmap.h: SONARMAP_VERSION_STRING is not ${PROJECT_VERSION}")
 endif()
 
-add_library(sonarmap_c SHARED src/engine.cpp src/mesh.cpp)
+add_library(sonarmap_c SHARED src/create.cpp src/engine.cpp src/mesh.cpp)
 add_library(sonarmap::sonarmap_c ALIAS sonarmap_c)
 target_include_directories(sonarmap_c PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

@@ -3,17 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <nlohmann/json.hpp>
 
-#include "engine/metrics_json.hpp"
-#include "engine/outputs.hpp"
+#include "engine/scan_checks.hpp"
 #include "engine/sensor_aiding.hpp"
-#include "engine/trajectory_metrics.hpp"
 #include "frontend/odometry.hpp"
-#include "io/atomic_file.hpp"
-#include "io/ply.hpp"
-#include "io/tum.hpp"
 
 namespace sonarmap::engine {
 namespace {
@@ -31,42 +24,9 @@ std::string ScanName(size_t index, double stamp_s) {
     return text;
 }
 
-// Whether `scan` can be used: a stamp, a range image of the sensor's size with finite,
-// non-negative ranges and/or finite points. Empty is an error.
-Status ValidateScan(const Scan& scan, const SensorModel& sensor, const std::string& name) {
-    if (!std::isfinite(scan.stamp_s)) return InvalidArgument(name + ": the stamp is not finite");
-    if (scan.range.empty() && scan.points.empty()) {
-        return InvalidArgument(name + ": empty (neither a range image nor points)");
-    }
-    if (!scan.range.empty()) {
-        const RangeImage& image = scan.range;
-        if (image.width != sensor.width || image.height != sensor.height ||
-            image.range_m.size() != static_cast<size_t>(sensor.PixelCount())) {
-            return InvalidArgument(name + ": range image " + std::to_string(image.width) + " x " +
-                                   std::to_string(image.height) + " (" +
-                                   std::to_string(image.range_m.size()) +
-                                   " values), the sensor is " + std::to_string(sensor.width) +
-                                   " x " + std::to_string(sensor.height));
-        }
-        for (size_t i = 0; i < image.range_m.size(); ++i) {
-            if (!(std::isfinite(image.range_m[i]) && image.range_m[i] >= 0.0f)) {
-                return InvalidArgument(name + ": pixel (" + std::to_string(i % image.width) + ", " +
-                                       std::to_string(i / image.width) +
-                                       ") has a range that is negative or not finite");
-            }
-        }
-    }
-    for (size_t i = 0; i < scan.points.size(); ++i) {
-        if (!scan.points[i].allFinite()) {
-            return InvalidArgument(name + ": point " + std::to_string(i) + " is not finite");
-        }
-    }
-    if (!scan.intensity.empty() && scan.intensity.size() != scan.points.size()) {
-        return InvalidArgument(name + ": " + std::to_string(scan.intensity.size()) +
-                               " intensities for " + std::to_string(scan.points.size()) +
-                               " points");
-    }
-    return Status::Ok();
+// `status` with its message prefixed by the scan's name.
+Status Named(const std::string& name, const Status& status) {
+    return Status(status.code(), name + ": " + status.message());
 }
 
 // The sonar's first pose (docs/odometry.md): attitude from the VIO when known, else level and
@@ -112,6 +72,63 @@ struct Pipeline::Impl {
         }
         return graph.T_world_keyframe().back() * keyframes.back().T_world_sonar.inverse() *
                T_world_sonar_odometry;
+    }
+
+    void CountOdometry(const frontend::OdometryStep& step) {
+        OdometryRunSummary& o = summary.odometry;
+        ++o.scans;
+        o.registered += step.registered ? 1 : 0;
+        o.skipped += step.skipped ? 1 : 0;
+        o.fallbacks += step.fallback ? 1 : 0;
+        if (step.registered) iterations += static_cast<size_t>(step.iterations);
+        points += step.points;
+        o.keyframes = odometry->keyframes().size();
+        o.mean_iterations = o.registered > 0 ? static_cast<double>(iterations) / o.registered : 0.0;
+        o.mean_points = points / o.scans;
+        o.final_threshold_m = odometry->ThresholdM();
+        o.scans_per_s = o.odometry_s > 0.0 ? o.scans / o.odometry_s : 0.0;
+    }
+
+    // The newest keyframe into the graph (loops searched and verified for it).
+    Result<KeyframeUpdate> JoinGraph(const std::string& name,
+                                     const std::optional<double>& z_world_m) {
+        Result<KeyframeUpdate> update = graph.AddKeyframe(odometry->keyframes(), z_world_m);
+        if (!update.ok()) return Named(name, update.status());
+        for (const backend::LoopCandidate& c : update->candidates) {
+            if (!c.accepted) continue;
+            Log(LogLevel::kInfo, "loop accepted: keyframe " + std::to_string(c.query) + " -> " +
+                                     std::to_string(c.target) + " at " + name);
+        }
+        summary.loop_candidates = graph.candidates().size();
+        summary.loops_accepted = graph.accepted();
+        summary.optimizations = graph.optimizations();
+        summary.search_verify_s = graph.search_verify_s();
+        summary.optimize_s = graph.optimize_s();
+        return update;
+    }
+
+    // The scan into the volume at step->T_world_sonar, submap step->keyframe_index.
+    Status Integrate(const Scan& scan, const std::string& name, PipelineStep* step) {
+        if (!volume) return Status::Ok();
+        if (scan.range.empty()) {
+            if (!warned_points_only) {
+                warned_points_only = true;
+                Log(LogLevel::kWarning, name +
+                                            " has points but no range image: the odometry uses "
+                                            "it, the volume does not (nor later such scans)");
+            }
+            return Status::Ok();
+        }
+        const Clock::time_point start = Clock::now();
+        const Result<volume::ScanStats> stats =
+            volume->Integrate(scan, step->T_world_sonar, step->keyframe_index);
+        summary.integrate_s += Since(start);
+        if (!stats.ok()) return Named(name, stats.status());
+        step->integrated = true;
+        step->suppressed_multipath = stats->suppressed_multipath;
+        ++summary.integrated_scans;
+        summary.suppressed_multipath += static_cast<size_t>(stats->suppressed_multipath);
+        return Status::Ok();
     }
 
     PipelineConfig config;
@@ -187,24 +204,12 @@ Result<PipelineStep> Pipeline::PushScan(Scan scan) {
     const Clock::time_point odometry_start = Clock::now();
     const Result<frontend::OdometryStep> odometry = s.odometry->Register(scan, aiding);
     s.summary.odometry.odometry_s += Since(odometry_start);
-    if (!odometry.ok())
-        return Status(odometry.status().code(), name + ": " + odometry.status().message());
+    if (!odometry.ok()) return Named(name, odometry.status());
     SONARMAP_RETURN_IF_ERROR(
         s.T_world_sonar_odometry.Append(scan.stamp_s, odometry->T_world_sonar));
     s.previous_stamp_s = scan.stamp_s;
     s.aiding.Forget(scan.stamp_s);
-    OdometryRunSummary& o = s.summary.odometry;
-    ++o.scans;
-    o.registered += odometry->registered ? 1 : 0;
-    o.skipped += odometry->skipped ? 1 : 0;
-    o.fallbacks += odometry->fallback ? 1 : 0;
-    if (odometry->registered) s.iterations += static_cast<size_t>(odometry->iterations);
-    s.points += odometry->points;
-    o.keyframes = s.odometry->keyframes().size();
-    o.mean_iterations = o.registered > 0 ? static_cast<double>(s.iterations) / o.registered : 0.0;
-    o.mean_points = s.points / o.scans;
-    o.final_threshold_m = s.odometry->ThresholdM();
-    o.scans_per_s = o.odometry_s > 0.0 ? o.scans / o.odometry_s : 0.0;
+    s.CountOdometry(*odometry);
 
     PipelineStep step;
     step.scan_index = index;
@@ -217,24 +222,11 @@ Result<PipelineStep> Pipeline::PushScan(Scan scan) {
 
     // 2. A keyframe joins the graph: loops for it, an optimisation per accepted loop.
     if (odometry->keyframe) {
-        std::optional<double> z_world_m;
-        if (use_depth) z_world_m = aiding.z_world_depth_m;
         const Result<KeyframeUpdate> update =
-            s.graph.AddKeyframe(s.odometry->keyframes(), z_world_m);
-        if (!update.ok())
-            return Status(update.status().code(), name + ": " + update.status().message());
+            s.JoinGraph(name, use_depth ? aiding.z_world_depth_m : std::nullopt);
+        if (!update.ok()) return update.status();
         step.loop_candidates = static_cast<int>(update->candidates.size());
         step.loops_accepted = update->accepted;
-        for (const backend::LoopCandidate& c : update->candidates) {
-            if (!c.accepted) continue;
-            s.Log(LogLevel::kInfo, "loop accepted: keyframe " + std::to_string(c.query) + " -> " +
-                                       std::to_string(c.target) + " at " + name);
-        }
-        s.summary.loop_candidates = s.graph.candidates().size();
-        s.summary.loops_accepted = s.graph.accepted();
-        s.summary.optimizations = s.graph.optimizations();
-        s.summary.search_verify_s = s.graph.search_verify_s();
-        s.summary.optimize_s = s.graph.optimize_s();
         if (update->accepted > 0 && s.config.update_volume_on_loop) {
             SONARMAP_RETURN_IF_ERROR(UpdateVolume());
         }
@@ -242,23 +234,7 @@ Result<PipelineStep> Pipeline::PushScan(Scan scan) {
     step.T_world_sonar = s.Corrected(odometry->T_world_sonar);
 
     // 3. The volume, into the submap of the scan's keyframe.
-    if (s.volume && !scan.range.empty()) {
-        const Clock::time_point integrate_start = Clock::now();
-        const Result<volume::ScanStats> stats =
-            s.volume->Integrate(scan, step.T_world_sonar, step.keyframe_index);
-        s.summary.integrate_s += Since(integrate_start);
-        if (!stats.ok())
-            return Status(stats.status().code(), name + ": " + stats.status().message());
-        step.integrated = true;
-        step.suppressed_multipath = stats->suppressed_multipath;
-        ++s.summary.integrated_scans;
-        s.summary.suppressed_multipath += static_cast<size_t>(stats->suppressed_multipath);
-    } else if (s.volume && !s.warned_points_only) {
-        s.warned_points_only = true;
-        s.Log(LogLevel::kWarning, name +
-                                      " has points but no range image: the odometry uses it, "
-                                      "the volume does not (nor later such scans)");
-    }
+    SONARMAP_RETURN_IF_ERROR(s.Integrate(scan, name, &step));
     return step;
 }
 
@@ -357,63 +333,5 @@ PipelineSummary Pipeline::Summary() const {
 }
 
 const PipelineConfig& Pipeline::config() const { return impl_->config; }
-
-Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec) return IoError(out_dir + ": cannot create the folder: " + ec.message());
-    const std::string out = out_dir + "/";
-    const Trajectory corrected = CorrectedTrajectory();
-    SONARMAP_RETURN_IF_ERROR(io::WriteTum(out + "odometry.tum", impl_->T_world_sonar_odometry));
-    SONARMAP_RETURN_IF_ERROR(io::WriteTum(out + "trajectory.tum", corrected));
-    SONARMAP_RETURN_IF_ERROR(
-        WriteKeyframesCsv(out + "keyframes.csv", keyframes(), KeyframePoses()));
-    SONARMAP_RETURN_IF_ERROR(WriteLoopsCsv(out + "loops.csv", keyframes(), LoopCandidates()));
-
-    const PipelineConfig& config = impl_->config;
-    nlohmann::json report;
-    report["dataset"] = options.dataset;
-    report["mode"] = MapModeName(config.mode);
-    report["depth"] = config.depth ? "on" : "off";
-    report["finished"] = impl_->summary.finished;
-    if (impl_->volume) {
-        const TriangleMesh mesh = ExtractMesh();
-        SONARMAP_RETURN_IF_ERROR(io::WritePlyMesh(out + "mesh.ply", mesh));
-        SONARMAP_RETURN_IF_ERROR(impl_->volume->Save(out + "map.vdb"));
-        report["mesh_vertices"] = mesh.vertices.size();
-        report["mesh_triangles"] = mesh.triangles.size();
-    }
-    const PipelineSummary s = Summary();
-    report["scans"] = s.odometry.scans;
-    report["keyframes"] = s.odometry.keyframes;
-    report["odometry"] = {{"registered", s.odometry.registered},
-                          {"skipped", s.odometry.skipped},
-                          {"vio_fallbacks", s.odometry.fallbacks},
-                          {"mean_iterations", s.odometry.mean_iterations},
-                          {"mean_points", s.odometry.mean_points}};
-    report["loop_candidates"] = s.loop_candidates;
-    report["loops_accepted"] = s.loops_accepted;
-    report["optimizations"] = s.optimizations;
-    report["volume"] = {{"integrated_scans", s.integrated_scans},
-                        {"rebuilds", s.volume_rebuilds},
-                        {"suppressed_multipath", s.suppressed_multipath},
-                        {"memory_bytes", s.volume_memory_bytes}};
-    report["timings_s"] = {{"odometry", s.odometry.odometry_s},
-                           {"loop_search_and_verification", s.search_verify_s},
-                           {"optimization", s.optimize_s},
-                           {"integration", s.integrate_s},
-                           {"meshing", s.mesh_s},
-                           {"total", options.wall_s}};
-    const Trajectory& odometry = impl_->T_world_sonar_odometry;
-    const double duration_s = odometry.size() > 1 ? odometry.EndS() - odometry.StartS() : 0.0;
-    report["real_time_factor"] = options.wall_s > 0.0 ? duration_s / options.wall_s : 0.0;
-    if (options.T_world_sonar_truth != nullptr && !odometry.empty()) {
-        const auto before = EvaluateTrajectory(odometry, *options.T_world_sonar_truth);
-        const auto after = EvaluateTrajectory(corrected, *options.T_world_sonar_truth);
-        if (before.ok()) report["odometry_metrics"] = TrajectoryMetricsJson(*before);
-        if (after.ok()) report["trajectory_metrics"] = TrajectoryMetricsJson(*after);
-    }
-    return io::WriteFileAtomically(out + "report.json", report.dump(2) + "\n");
-}
 
 }  // namespace sonarmap::engine

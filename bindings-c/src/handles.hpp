@@ -30,6 +30,14 @@ namespace sonarmap::c_api {
 // The last error of calls without a usable handle, per thread.
 std::string& ThreadError();
 
+// [tx ty tz qx qy qz qw] -> T (quaternion normalised); false when a value is not finite or the
+// quaternion's norm is outside 0.9 .. 1.1.
+bool PoseFromArray(const double v[7], Eigen::Isometry3d* T);
+// T -> [tx ty tz qx qy qz qw] with qw >= 0.
+void PoseToArray(const Eigen::Isometry3d& T, double v[7]);
+// Routes the pipeline's log to the engine's C callback (or nowhere).
+void InstallLog(sonarmap_engine engine);
+
 sonarmap_status ToStatus(ErrorCode code);
 
 // Records `status` in `*error` ("" when ok) and returns its code.

@@ -1,0 +1,73 @@
+// Pipeline::Save: the files of `sonarmap map` from the pipeline's public state.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "engine/metrics_json.hpp"
+#include "engine/outputs.hpp"
+#include "engine/pipeline.hpp"
+#include "engine/trajectory_metrics.hpp"
+#include "io/atomic_file.hpp"
+#include "io/ply.hpp"
+#include "io/tum.hpp"
+
+namespace sonarmap::engine {
+
+Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) return IoError(out_dir + ": cannot create the folder: " + ec.message());
+    const std::string out = out_dir + "/";
+    const Trajectory corrected = CorrectedTrajectory();
+    SONARMAP_RETURN_IF_ERROR(io::WriteTum(out + "odometry.tum", OdometryTrajectory()));
+    SONARMAP_RETURN_IF_ERROR(io::WriteTum(out + "trajectory.tum", corrected));
+    SONARMAP_RETURN_IF_ERROR(
+        WriteKeyframesCsv(out + "keyframes.csv", keyframes(), KeyframePoses()));
+    SONARMAP_RETURN_IF_ERROR(WriteLoopsCsv(out + "loops.csv", keyframes(), LoopCandidates()));
+
+    const PipelineConfig& config = this->config();
+    nlohmann::json report;
+    report["dataset"] = options.dataset;
+    report["mode"] = MapModeName(config.mode);
+    report["depth"] = config.depth ? "on" : "off";
+    report["finished"] = finished();
+    if (volume() != nullptr) {
+        const TriangleMesh mesh = ExtractMesh();
+        SONARMAP_RETURN_IF_ERROR(io::WritePlyMesh(out + "mesh.ply", mesh));
+        SONARMAP_RETURN_IF_ERROR(volume()->Save(out + "map.vdb"));
+        report["mesh_vertices"] = mesh.vertices.size();
+        report["mesh_triangles"] = mesh.triangles.size();
+    }
+    const PipelineSummary s = Summary();
+    report["scans"] = s.odometry.scans;
+    report["keyframes"] = s.odometry.keyframes;
+    report["odometry"] = {{"registered", s.odometry.registered},
+                          {"skipped", s.odometry.skipped},
+                          {"vio_fallbacks", s.odometry.fallbacks},
+                          {"mean_iterations", s.odometry.mean_iterations},
+                          {"mean_points", s.odometry.mean_points}};
+    report["loop_candidates"] = s.loop_candidates;
+    report["loops_accepted"] = s.loops_accepted;
+    report["optimizations"] = s.optimizations;
+    report["volume"] = {{"integrated_scans", s.integrated_scans},
+                        {"rebuilds", s.volume_rebuilds},
+                        {"suppressed_multipath", s.suppressed_multipath},
+                        {"memory_bytes", s.volume_memory_bytes}};
+    report["timings_s"] = {{"odometry", s.odometry.odometry_s},
+                           {"loop_search_and_verification", s.search_verify_s},
+                           {"optimization", s.optimize_s},
+                           {"integration", s.integrate_s},
+                           {"meshing", s.mesh_s},
+                           {"total", options.wall_s}};
+    const Trajectory& odometry = OdometryTrajectory();
+    const double duration_s = odometry.size() > 1 ? odometry.EndS() - odometry.StartS() : 0.0;
+    report["real_time_factor"] = options.wall_s > 0.0 ? duration_s / options.wall_s : 0.0;
+    if (options.T_world_sonar_truth != nullptr && !odometry.empty()) {
+        const auto before = EvaluateTrajectory(odometry, *options.T_world_sonar_truth);
+        const auto after = EvaluateTrajectory(corrected, *options.T_world_sonar_truth);
+        if (before.ok()) report["odometry_metrics"] = TrajectoryMetricsJson(*before);
+        if (after.ok()) report["trajectory_metrics"] = TrajectoryMetricsJson(*after);
+    }
+    return io::WriteFileAtomically(out + "report.json", report.dump(2) + "\n");
+}
+
+}  // namespace sonarmap::engine
