@@ -23,7 +23,8 @@ Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
     : config_(config),
       sensor_(sensor),
       T_world_sonar_first_(T_world_sonar_first),
-      map_(config.map.voxel_size_m, config.map.max_distance_m, config.map.max_points_per_voxel),
+      map_(config.map.voxel_size_m, config.map.max_distance_m, config.map.max_points_per_voxel,
+           config.registration.point_to_plane),
       threshold_(config.threshold, config.preprocess.range_max_m),
       keyframe_selector_(config.keyframes) {}
 

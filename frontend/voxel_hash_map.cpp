@@ -6,8 +6,12 @@
 
 namespace sonarmap::frontend {
 
-VoxelHashMap::VoxelHashMap(double voxel_size_m, double max_distance_m, int max_points_per_voxel)
-    : voxel_m_(voxel_size_m), max_distance_m_(max_distance_m), max_points_(max_points_per_voxel) {
+VoxelHashMap::VoxelHashMap(double voxel_size_m, double max_distance_m, int max_points_per_voxel,
+                           bool with_normals)
+    : voxel_m_(voxel_size_m),
+      max_distance_m_(max_distance_m),
+      max_points_(max_points_per_voxel),
+      with_normals_(with_normals) {
     Rehash(1 << 16);
 }
 
@@ -46,8 +50,8 @@ void VoxelHashMap::Update(const std::vector<Eigen::Vector3d>& points_world,
 }
 
 void VoxelHashMap::AddPoints(const std::vector<Eigen::Vector3d>& points_world) {
-    std::vector<int> touched;
-    touched.reserve(points_world.size());
+    std::vector<int> touched;  // blocks whose normal needs updating
+    if (with_normals_) touched.reserve(points_world.size());
     for (const Eigen::Vector3d& p : points_world) {
         const Voxel v = ToVoxel(p, voxel_m_);
         const std::uint64_t key = Key(v);
@@ -74,6 +78,7 @@ void VoxelHashMap::AddPoints(const std::vector<Eigen::Vector3d>& points_world) {
             points_[b * max_points_ + count] = p.cast<float>();
             ++count;
         }
+        if (!with_normals_) continue;
         Moments& m = moments_[b];
         const Eigen::Vector3d d = p - points_[b * max_points_].cast<double>();
         ++m.n;

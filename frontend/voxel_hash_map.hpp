@@ -34,7 +34,10 @@ struct VoxelHash {
 
 class VoxelHashMap {
   public:
-    VoxelHashMap(double voxel_size_m, double max_distance_m, int max_points_per_voxel);
+    // `with_normals`: keep the voxel moments and normals ClosestSurface needs (point-to-plane
+    // registration); without them AddPoints does no per-voxel work beyond storing points.
+    VoxelHashMap(double voxel_size_m, double max_distance_m, int max_points_per_voxel,
+                 bool with_normals = false);
 
     bool empty() const { return counts_.empty(); }
     size_t VoxelCount() const { return counts_.size(); }
@@ -51,7 +54,7 @@ class VoxelHashMap {
                           double* distance_m) const;
 
     // As ClosestNeighbour, and the closest point's voxel normal (unit; zero where the voxel's
-    // points are not planar or too few).
+    // points are not planar or too few, and always zero on a map built without normals).
     bool ClosestSurface(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
                         Eigen::Vector3d* normal, double* distance_m) const;
 
@@ -77,6 +80,7 @@ class VoxelHashMap {
     double voxel_m_;
     double max_distance_m_;
     int max_points_;
+    bool with_normals_;
     std::vector<std::uint64_t> table_keys_;  // kEmpty = free slot
     std::vector<int> table_blocks_;
     std::vector<std::uint64_t> keys_;       // per block

@@ -84,7 +84,7 @@ Recovery RecoverStep(bool point_to_plane) {
     EXPECT_GT(scans.b.size(), 8000u);
 
     const OdometryConfig config;
-    VoxelHashMap map(config.map.voxel_size_m, config.map.max_distance_m, 64);
+    VoxelHashMap map(config.map.voxel_size_m, config.map.max_distance_m, 64, point_to_plane);
     std::vector<Eigen::Vector3d> map_points = scans.a;
     for (Eigen::Vector3d& p : map_points) p = T_world_a * p;
     map.AddPoints(map_points);
