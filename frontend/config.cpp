@@ -51,6 +51,7 @@ const std::map<std::string, Setter>& Keys() {
         SONARMAP_KEY(registration, coarse_stride, int),
         SONARMAP_KEY(registration, point_to_plane, bool),
         SONARMAP_KEY(registration, coarse_step, double),
+        SONARMAP_KEY(registration, max_extrapolation, double),
         SONARMAP_KEY(registration, min_points, int),
         SONARMAP_KEY(registration, min_correspondences, int),
         SONARMAP_KEY(threshold, initial_threshold_m, double),
@@ -108,6 +109,9 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (registration.coarse_stride < 1) return Fail(why, "registration.coarse_stride must be >= 1");
     if (!(registration.coarse_step >= registration.convergence_step)) {
         return Fail(why, "registration.coarse_step must be >= registration.convergence_step");
+    }
+    if (!(registration.max_extrapolation >= 1.0 && registration.max_extrapolation <= 100.0)) {
+        return Fail(why, "registration.max_extrapolation must be in [1, 100]");
     }
     if (registration.min_points < 6 || registration.min_correspondences < 6) {
         return Fail(why, "registration.min_points and min_correspondences must be >= 6");

@@ -46,6 +46,10 @@ struct RegistrationConfig {
     // 80 s cave run this matched the all-points RTE (0.27 % with VIO) at fewer point visits.
     int coarse_stride = 4;
     double coarse_step = 1e-2;
+    // Fine steps that repeat the previous one's direction (cos > 0.95) at a ratio rho < 1 are
+    // stretched by 1 / (1 - rho), at most this much (Aitken's extrapolation of the linear
+    // convergence along smooth walls, registration.cpp); 1 disables it.
+    double max_extrapolation = 4.0;
     // Residual: point-to-point (KISS-ICP) by default; point-to-plane against the local map's
     // voxel normals where a voxel is planar (no residual elsewhere) as an option. See
     // docs/odometry.md for the measured difference.

@@ -180,11 +180,32 @@ void AddAiding(const Eigen::Isometry3d& T, const RegistrationAiding& aiding, Nor
 // |dx| as the sonar sees it: its origin moves by rho + phi x t (the left perturbation turns
 // about the world origin), it turns by phi. Unlike |dx| itself this does not grow with the
 // distance from the world origin: 1e-5 rad at 200 m is 2 mm of rho but no motion of the sonar.
-double SensorStepNorm(const Vector6d& dx, const Eigen::Vector3d& t) {
+Vector6d SensorStep(const Vector6d& dx, const Eigen::Vector3d& t) {
     Vector6d local;
     local.head<3>() = dx.head<3>() + dx.tail<3>().cross(t);
     local.tail<3>() = dx.tail<3>();
-    return local.norm();
+    return local;
+}
+
+double SensorStepNorm(const Vector6d& dx, const Eigen::Vector3d& t) {
+    return SensorStep(dx, t).norm();
+}
+
+// Point-to-point ICP creeps along smooth walls: successive Gauss-Newton steps point the same
+// way and shrink by a near-constant ratio rho (0.8-0.9 in the simulated tunnels), a linear
+// convergence whose remaining path is the geometric series step / (1 - rho). When the last two
+// fine steps are that parallel, this is the factor that takes the series' sum at once (Aitken's
+// extrapolation), capped; 1 otherwise. The convergence test still uses the plain step, so the
+// result is the same fixed point, reached in fewer iterations.
+double ExtrapolationFactor(const Vector6d& step, const Vector6d& previous, double max_factor) {
+    const double previous2 = previous.squaredNorm();
+    const double step2 = step.squaredNorm();
+    if (!(max_factor > 1.0) || previous2 <= 0.0 || step2 <= 0.0) return 1.0;
+    const double dot = step.dot(previous);
+    if (dot * dot < 0.9 * step2 * previous2 || dot <= 0.0) return 1.0;  // cos < 0.95
+    const double rho = dot / previous2;
+    if (rho >= 1.0) return 1.0;
+    return std::min(1.0 / (1.0 - rho), max_factor);
 }
 
 }  // namespace
@@ -223,6 +244,8 @@ RegistrationResult RegisterScan(const std::vector<Eigen::Vector3d>& source_sonar
     // Coarse to fine: while the steps are large, every coarse_stride-th point gives the same
     // direction at a fraction of the cost; the steps that decide the result use every point.
     size_t stride = static_cast<size_t>(std::max(1, config.coarse_stride));
+    Vector6d previous_step = Vector6d::Zero();  // the last fine step, at the sonar
+    bool have_previous = false;
     for (int iteration = 0; iteration < config.max_iterations; ++iteration) {
         NormalEquations eq =
             BuildNormalEquations(source_sonar, stride, map, result.T_world_sonar,
@@ -246,6 +269,17 @@ RegistrationResult RegisterScan(const std::vector<Eigen::Vector3d>& source_sonar
         if (step < config.convergence_step) {
             result.converged = true;
             break;
+        }
+        const Vector6d sensor_step = SensorStep(dx, result.T_world_sonar.translation());
+        const double factor = have_previous ? ExtrapolationFactor(sensor_step, previous_step,
+                                                                  config.max_extrapolation)
+                                            : 1.0;
+        if (factor > 1.0) {
+            result.T_world_sonar = ExpSe3((factor - 1.0) * dx) * result.T_world_sonar;
+            have_previous = false;  // the next step starts a new series
+        } else {
+            previous_step = sensor_step;
+            have_previous = true;
         }
     }
     return result;

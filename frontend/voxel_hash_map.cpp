@@ -24,22 +24,20 @@ std::uint64_t VoxelHashMap::Key(const Voxel& v) {
 }
 
 int VoxelHashMap::Find(std::uint64_t key, size_t hash) const {
-    const size_t mask = table_keys_.size() - 1;
+    const size_t mask = table_.size() - 1;
     for (size_t slot = hash & mask;; slot = (slot + 1) & mask) {
-        if (table_keys_[slot] == key) return table_blocks_[slot];
-        if (table_keys_[slot] == kEmpty) return -1;
+        if (table_[slot].key == key) return table_[slot].block;
+        if (table_[slot].key == kEmpty) return -1;
     }
 }
 
 void VoxelHashMap::Rehash(size_t table_size) {
-    table_keys_.assign(table_size, kEmpty);
-    table_blocks_.assign(table_size, -1);
+    table_.assign(table_size, Slot{});
     const size_t mask = table_size - 1;
     for (size_t b = 0; b < keys_.size(); ++b) {
         size_t slot = hashes_[b] & mask;
-        while (table_keys_[slot] != kEmpty) slot = (slot + 1) & mask;
-        table_keys_[slot] = keys_[b];
-        table_blocks_[slot] = static_cast<int>(b);
+        while (table_[slot].key != kEmpty) slot = (slot + 1) & mask;
+        table_[slot] = Slot{keys_[b], static_cast<int>(b)};
     }
 }
 
@@ -58,7 +56,7 @@ void VoxelHashMap::AddPoints(const std::vector<Eigen::Vector3d>& points_world) {
         const size_t hash = VoxelHash{}(v);
         int block = Find(key, hash);
         if (block < 0) {
-            if (2 * (keys_.size() + 1) > table_keys_.size()) Rehash(2 * table_keys_.size());
+            if (2 * (keys_.size() + 1) > table_.size()) Rehash(2 * table_.size());
             block = static_cast<int>(keys_.size());
             keys_.push_back(key);
             hashes_.push_back(hash);
@@ -66,11 +64,10 @@ void VoxelHashMap::AddPoints(const std::vector<Eigen::Vector3d>& points_world) {
             points_.resize(points_.size() + static_cast<size_t>(max_points_));
             moments_.emplace_back();
             normals_.push_back(Eigen::Vector3f::Zero());
-            const size_t mask = table_keys_.size() - 1;
+            const size_t mask = table_.size() - 1;
             size_t slot = hash & mask;
-            while (table_keys_[slot] != kEmpty) slot = (slot + 1) & mask;
-            table_keys_[slot] = key;
-            table_blocks_[slot] = block;
+            while (table_[slot].key != kEmpty) slot = (slot + 1) & mask;
+            table_[slot] = Slot{key, block};
         }
         const size_t b = static_cast<size_t>(block);
         int& count = counts_[b];
@@ -133,7 +130,7 @@ void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
     moments_.resize(kept);
     normals_.resize(kept);
     points_.resize(kept * m);
-    Rehash(table_keys_.size());
+    Rehash(table_.size());
 }
 
 // Searches the 2 x 2 x 2 voxels nearest to p (its own and, along each axis, the neighbour on
@@ -145,16 +142,28 @@ std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* dist
     const Voxel centre(static_cast<int>(std::floor(scaled.x())),
                        static_cast<int>(std::floor(scaled.y())),
                        static_cast<int>(std::floor(scaled.z())));
-    const Voxel side((scaled.x() - centre.x()) < 0.5 ? -1 : 1,
-                     (scaled.y() - centre.y()) < 0.5 ? -1 : 1,
-                     (scaled.z() - centre.z()) < 0.5 ? -1 : 1);
+    const Eigen::Vector3d offset = scaled - centre.cast<double>();  // in [0, 1)^3
+    const Voxel side(offset.x() < 0.5 ? -1 : 1, offset.y() < 0.5 ? -1 : 1,
+                     offset.z() < 0.5 ? -1 : 1);
+    // Own voxel first; a neighbour whose nearest face is already farther than the best point
+    // cannot hold a nearer one and is skipped (the same point as visiting all eight, to float
+    // rounding): near a surface that is ~2 look-ups instead of 8.
+    Eigen::Vector3f face2;  // squared distance from p to the face shared with each neighbour
+    for (int a = 0; a < 3; ++a) {
+        const double d = (side(a) < 0 ? offset(a) : 1.0 - offset(a)) * voxel_m_;
+        face2(a) = static_cast<float>(d * d);
+    }
     const Eigen::Vector3f p = p_world.cast<float>();
     float best2 = std::numeric_limits<float>::max();
     std::ptrdiff_t best = -1;
     for (int k = 0; k < 8; ++k) {
+        const float bound2 = ((k & 1) ? face2.x() : 0.0f) + ((k & 2) ? face2.y() : 0.0f) +
+                             ((k & 4) ? face2.z() : 0.0f);
+        if (bound2 >= best2) continue;
         const Voxel v(centre.x() + ((k & 1) ? side.x() : 0), centre.y() + ((k & 2) ? side.y() : 0),
                       centre.z() + ((k & 4) ? side.z() : 0));
-        const int block = Find(Key(v), VoxelHash{}(v));
+        const std::uint64_t key = Key(v);
+        const int block = Find(key, VoxelHash{}(v));
         if (block < 0) continue;
         const size_t first = static_cast<size_t>(block) * max_points_;
         const int count = counts_[static_cast<size_t>(block)];

@@ -81,8 +81,11 @@ class VoxelHashMap {
     double max_distance_m_;
     int max_points_;
     bool with_normals_;
-    std::vector<std::uint64_t> table_keys_;  // kEmpty = free slot
-    std::vector<int> table_blocks_;
+    struct Slot {
+        std::uint64_t key = kEmpty;  // kEmpty = free slot
+        int block = -1;
+    };
+    std::vector<Slot> table_;               // key and block side by side: one cache line per probe
     std::vector<std::uint64_t> keys_;       // per block
     std::vector<size_t> hashes_;            // per block
     std::vector<int> counts_;               // per block

@@ -69,7 +69,7 @@ struct Recovery {
 
 // One 5 Hz step (0.1 m, 1 deg about a skew axis: 0.5 m/s, 5 deg/s), registered from an initial
 // guess off by the whole motion (identity prediction), the reference scan whole as the map.
-Recovery RecoverStep(bool point_to_plane) {
+Recovery RecoverStep(bool point_to_plane, double max_extrapolation = 4.0) {
     Eigen::Isometry3d T_world_a = Eigen::Isometry3d::Identity();
     T_world_a.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();  // looking along +x
     T_world_a.translation() = Eigen::Vector3d(0.4, -0.3, 0.2);
@@ -93,12 +93,15 @@ Recovery RecoverStep(bool point_to_plane) {
     registration.point_to_plane = point_to_plane;
     registration.max_iterations = 100;
     registration.convergence_step = 1e-6;
+    registration.max_extrapolation = max_extrapolation;
     // Coarse to fine, as the adaptive threshold does over a run: a wide gate from the poor
     // start, then the gate of a converged run.
     Recovery recovery;
     recovery.result = RegisterScan(scans.b, map, T_world_a, 0.6, 0.2 / 3.0, registration);
+    const int first_iterations = recovery.result.iterations;
     recovery.result =
         RegisterScan(scans.b, map, recovery.result.T_world_sonar, 0.15, 0.05 / 3.0, registration);
+    recovery.result.iterations += first_iterations;
     const Eigen::Isometry3d error = T_world_b.inverse() * recovery.result.T_world_sonar;
     recovery.translation_m = error.translation().norm();
     recovery.rotation_deg = AngleDeg(error);
@@ -114,13 +117,30 @@ TEST(RegistrationTest, RecoversKnownRigidMotionBetweenTwoSimulatedScans) {
 }
 
 // Point-to-point against one scan keeps the bias of the scans' sampling (pixels 0.35 x 0.63 deg
-// apart, ~4 x 7 cm on the chamber wall): it lands ~1.5 cm / 0.25 deg off, which is why
-// point-to-plane is the default. It must still take out most of the 0.1 m / 1 deg step.
+// apart, ~4 x 7 cm on the chamber wall): it lands ~1.5 cm / 0.25 deg off (in the tunnels of
+// the simulated scenes the local map is dense and point-to-point does better than
+// point-to-plane, docs/odometry.md). It must still take out most of the 0.1 m / 1 deg step.
 TEST(RegistrationTest, PointToPointRemovesMostOfTheStep) {
     const Recovery point = RecoverStep(/*point_to_plane=*/false);
     EXPECT_TRUE(point.result.converged);
     EXPECT_LT(point.translation_m, 0.25 * 0.1) << "translation error";
     EXPECT_LT(point.rotation_deg, 0.35) << "rotation error";
+}
+
+// Aitken extrapolation of the fine steps (RegistrationConfig::max_extrapolation) changes the
+// path, not the fixed point: the same pose as plain Gauss-Newton, in fewer iterations.
+TEST(RegistrationTest, ExtrapolationReachesTheSamePoseInFewerIterations) {
+    const Recovery plain = RecoverStep(/*point_to_plane=*/false, /*max_extrapolation=*/1.0);
+    const Recovery stretched = RecoverStep(/*point_to_plane=*/false, /*max_extrapolation=*/4.0);
+    ASSERT_TRUE(plain.result.converged);
+    ASSERT_TRUE(stretched.result.converged);
+    const Eigen::Isometry3d difference =
+        plain.result.T_world_sonar.inverse() * stretched.result.T_world_sonar;
+    EXPECT_LT(difference.translation().norm(), 1e-3);
+    EXPECT_LT(AngleDeg(difference), 0.01);
+    EXPECT_LT(stretched.result.iterations, 0.8 * plain.result.iterations)
+        << "plain " << plain.result.iterations << ", extrapolated "
+        << stretched.result.iterations;
 }
 
 TEST(AdaptiveThresholdTest, ShrinksAsMotionGetsPredictable) {
