@@ -54,6 +54,9 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
         problem = "min_inlier_ratio must be in [0, 1]";
     }
     if (!(min_overlap >= 0.0 && min_overlap <= 1.0)) problem = "min_overlap must be in [0, 1]";
+    if (!(gravity_weight >= 0.0 && std::isfinite(gravity_weight))) {
+        problem = "gravity_weight must be finite and not negative";
+    }
     if (why != nullptr) *why = problem;
     return problem.empty();
 }
@@ -105,10 +108,16 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
 
     // Coarse to fine, point-to-plane against surfels of the submap.
     Eigen::Isometry3d T = T_target_query_initial;
+    GravityConstraint gravity;
+    if (config_.gravity_aligned_keyframes) {
+        gravity.up_target = T_world_target.linear().transpose().col(2);
+        gravity.up_source = T_world_keyframe[query].linear().transpose().col(2);
+        gravity.weight = config_.gravity_weight;
+    }
     SurfelIcpResult result;
     for (double voxel_m : config_.voxel_sizes_m) {
         const SurfelMap map(submap, voxel_m);
-        result = AlignPointToPlane(source, map, T, voxel_m, config_.max_iterations);
+        result = AlignPointToPlane(source, map, T, voxel_m, config_.max_iterations, gravity);
         candidate.iterations += result.iterations;
         T = result.T;
     }

@@ -47,6 +47,12 @@ struct LoopClosureConfig {
     double max_correction_m = 3.0;       // plus max_correction_ratio x distance travelled
     double max_correction_ratio = 0.03;  // between t and q (3 %: above the odometry's drift)
     double max_correction_deg = 10.0;
+    // When the keyframes' roll and pitch come from gravity (the odometry's gravity residual
+    // with the VIO prior, `sonarmap map --mode fusion`), the match keeps their relative tilt
+    // (backend/surfel_icp.hpp, Eq. 3) at this weight (1 / rad^2, the odometry's): the
+    // scan-to-submap match judges roll about a tunnel axis poorly (false loops 2-6 deg off).
+    bool gravity_aligned_keyframes = false;
+    double gravity_weight = 1e5;
     int min_points = 500;  // a keyframe with fewer points is not matched
     double effective_points =
         50.0;  // independent points the ICP evidence counts as (LoopInformation)

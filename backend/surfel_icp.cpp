@@ -98,7 +98,7 @@ bool SurfelMap::Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen:
 
 SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, const SurfelMap& map,
                                   const Eigen::Isometry3d& T_initial, double max_distance_m,
-                                  int max_iterations) {
+                                  int max_iterations, const GravityConstraint& gravity) {
     SurfelIcpResult result;
     result.T = T_initial;
     const double kappa = 0.5 * map.voxel_m();  // Geman-McClure scale of Eq. (2)
@@ -132,10 +132,19 @@ SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, co
         // the geometry constrains; along the others (a tunnel's axis, its roll) the initial
         // estimate stands instead of drifting on noise.
         // Rotations are scaled by the mean lever arm so both halves are in metres.
+        Matrix6d H_step = H;
+        if (gravity.weight > 0.0) {  // Eq. (3)
+            const Eigen::Matrix3d Rt = result.T.linear().transpose();
+            const Eigen::Vector3d r_g = Rt * gravity.up_target - gravity.up_source;
+            const Eigen::Matrix3d J_g = Rt * Skew(gravity.up_target);
+            H_step.bottomRightCorner<3, 3>() += gravity.weight * J_g.transpose() * J_g;
+            g.tail<3>() += gravity.weight * J_g.transpose() * r_g;
+        }
         const double lever_m = std::max(1.0, sum_range / count);
         Vector6d scale;
         scale << 1.0, 1.0, 1.0, lever_m, lever_m, lever_m;
-        const Matrix6d H_scaled = scale.asDiagonal().inverse() * H * scale.asDiagonal().inverse();
+        const Matrix6d H_scaled =
+            scale.asDiagonal().inverse() * H_step * scale.asDiagonal().inverse();
         const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(H_scaled);
         const Vector6d lambda = eigen.eigenvalues();
         const Matrix6d V = eigen.eigenvectors();

@@ -56,10 +56,23 @@ struct SurfelIcpResult {
     Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
+// Where the world's up is in the map's (target) and the source's frame, when both are known
+// from an inertial sensor: the match then keeps R^T up_target = up_source, as the odometry's
+// gravity residual does (frontend/registration.hpp, Eq. 3b, with e_z -> up_target):
+//   r_g = R^T u_t - u_s,    J_g = [ 0_3 , R^T [u_t]_x ]                                  (3)
+// summed into Eq. (2) with `weight` (1 / rad^2). Roll about a tunnel's axis is what the
+// geometry fixes worst; with this the loop's tilt is the inertial sensor's.
+struct GravityConstraint {
+    Eigen::Vector3d up_target = Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d up_source = Eigen::Vector3d::UnitZ();
+    double weight = 0.0;
+};
+
 // Aligns `source` to `map` from `T_initial`; correspondences farther than max_distance_m from
-// a surfel centroid are ignored.
+// a surfel centroid are ignored. `gravity` (weight 0: none) adds Eq. (3); the Hessian reported
+// stays that of the points alone.
 SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, const SurfelMap& map,
                                   const Eigen::Isometry3d& T_initial, double max_distance_m,
-                                  int max_iterations);
+                                  int max_iterations, const GravityConstraint& gravity = {});
 
 }  // namespace sonarmap::backend

@@ -21,6 +21,9 @@ LoopGraphConfig PipelineConfig::EffectiveGraph() const {
     LoopGraphConfig c = graph;
     c.loops_enabled = loops;
     c.depth_factors = depth;
+    // Fusion: the odometry's roll and pitch follow the VIO's gravity, so loops keep them.
+    c.loops.gravity_aligned_keyframes =
+        mode == MapMode::kFusion && odometry.prior.gravity_weight > 0.0;
     return c;
 }
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "core/raycaster.hpp"
@@ -115,6 +116,46 @@ TEST_F(LoopClosureTest, RecoversTheRelativePoseOfARevisitAndRejectsAWrongPlace) 
     const LoopCandidate wrong = closer.Verify(keyframes, estimate, 700.0, query, 10);
     EXPECT_FALSE(wrong.accepted) << "inliers " << wrong.inlier_ratio << " overlap "
                                  << wrong.overlap;
+}
+
+// Tilt of `T` (the angle between the up vectors it maps): 0 for a pure yaw and translation.
+double TiltDeg(const Eigen::Isometry3d& T) {
+    const Eigen::Vector3d up = T.linear().transpose() * Eigen::Vector3d::UnitZ();
+    return std::acos(std::clamp(up.z(), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+// With gravity-aligned keyframes (fusion), the verified loop keeps the keyframes' relative
+// tilt: its rotation error is then only about the vertical. The revisit's estimate has
+// drifted in yaw and position, not in tilt, as the VIO's would.
+TEST_F(LoopClosureTest, GravityAlignedKeyframesKeepTheLoopsTilt) {
+    std::vector<frontend::Keyframe> keyframes;
+    std::vector<Eigen::Isometry3d> truth, estimate;
+    for (int i = 0; i <= 20; ++i) {
+        const double t = 150.0 + 2.0 * i;
+        truth.push_back(*scene_->T_world_sonar.Interpolate(t));
+        keyframes.push_back(Render(truth.back(), t, i));
+        estimate.push_back(truth.back());
+    }
+    const Eigen::Isometry3d revisit = ReturnPoseNear(truth[10].translation(), 500.0);
+    keyframes.push_back(Render(revisit, 900.0, 99));
+    Eigen::Isometry3d drifted = revisit;
+    drifted.translation() += Eigen::Vector3d(0.5, -0.4, 0.3);
+    drifted.linear() =
+        Eigen::AngleAxisd(4.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * revisit.linear();
+    estimate.push_back(drifted);
+    const Eigen::Isometry3d true_relative = truth[10].inverse() * revisit;
+
+    LoopClosureConfig config;
+    config.min_keyframe_gap = 1;
+    const LoopCandidate free = LoopCloser(config).Verify(keyframes, estimate, 700.0, 21, 10);
+    config.gravity_aligned_keyframes = true;
+    const LoopCandidate aligned = LoopCloser(config).Verify(keyframes, estimate, 700.0, 21, 10);
+    ASSERT_TRUE(aligned.accepted) << aligned.reason;
+    const double free_tilt = TiltDeg(true_relative.inverse() * free.T_target_query);
+    const double aligned_tilt = TiltDeg(true_relative.inverse() * aligned.T_target_query);
+    EXPECT_LT(aligned_tilt, 0.02) << "without gravity: " << free_tilt << " deg";
+    const Eigen::Isometry3d error = true_relative.inverse() * aligned.T_target_query;
+    EXPECT_LT(error.translation().norm(), 0.05);
 }
 
 TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {

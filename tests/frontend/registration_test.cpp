@@ -139,8 +139,7 @@ TEST(RegistrationTest, ExtrapolationReachesTheSamePoseInFewerIterations) {
     EXPECT_LT(difference.translation().norm(), 1e-3);
     EXPECT_LT(AngleDeg(difference), 0.01);
     EXPECT_LT(stretched.result.iterations, 0.8 * plain.result.iterations)
-        << "plain " << plain.result.iterations << ", extrapolated "
-        << stretched.result.iterations;
+        << "plain " << plain.result.iterations << ", extrapolated " << stretched.result.iterations;
 }
 
 TEST(AdaptiveThresholdTest, ShrinksAsMotionGetsPredictable) {
