@@ -9,15 +9,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 option(SONARMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SONARMAP_BUILD_BENCH "Build the Google Benchmark programs under bench/" ON)
-option(SONARMAP_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
-
-if(SONARMAP_SANITIZE)
-    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
-                        -fno-sanitize-recover=undefined)
-    add_link_options(-fsanitize=address,undefined)
-endif()
+set(SONARMAP_SANITIZE OFF CACHE STRING
+    "Sanitizers: a comma list of address, undefined, leak; ON = address,undefined; OFF = none")
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(SonarmapSanitize)
 include(SonarmapTargets)
 
 # Order matters: TBB's own config first, so later finders reuse its targets.
@@ -32,6 +28,8 @@ find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+# After TBB, Ceres and OpenVDB (the order above matters); config or direct (see the file).
+include(SonarmapOpenCV)
 
 add_subdirectory(core)
 add_subdirectory(io)
@@ -39,6 +37,7 @@ add_subdirectory(sim)
 add_subdirectory(volume)
 add_subdirectory(frontend)
 add_subdirectory(backend)
+add_subdirectory(render)
 add_subdirectory(engine)
 add_subdirectory(bindings-c)
 add_subdirectory(examples)

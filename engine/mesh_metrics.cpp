@@ -24,8 +24,13 @@ Result<Raycaster> Build(const TriangleMesh& mesh, const char* what) {
 }  // namespace
 
 Result<MeshEvaluation> EvaluateMesh(const TriangleMesh& mesh, const io::Dataset& dataset,
-                                    const Trajectory& T_world_sonar,
-                                    const MeshEvalOptions& options) {
+                                    const Trajectory& T_world_sonar, const MeshEvalOptions& options,
+                                    const std::function<void(size_t, size_t)>& progress) {
+    if (options.scan_stride < 1 || options.pixel_stride < 1) {
+        return InvalidArgument("mesh evaluation: scan_stride and pixel_stride must be >= 1 (got " +
+                               std::to_string(options.scan_stride) + " and " +
+                               std::to_string(options.pixel_stride) + ")");
+    }
     Result<TriangleMesh> truth_mesh = dataset.LoadGroundTruthMesh();
     if (!truth_mesh.ok()) return truth_mesh.status();
     Result<Raycaster> truth = Build(*truth_mesh, "ground-truth mesh");
@@ -64,17 +69,21 @@ Result<MeshEvaluation> EvaluateMesh(const TriangleMesh& mesh, const io::Dataset&
     std::atomic<size_t> direct{0}, covered{0}, ghosts{0}, surviving{0};
     std::atomic<bool> failed{false};
     Status error;
-    tbb::parallel_for(size_t{0}, scans.size(), [&](size_t k) {
+    const auto evaluate_scan = [&](size_t k) {
         const size_t i = scans[k];
         const Result<Scan> scan = dataset.LoadScan(i);
         const Result<ByteImage> labels = dataset.LoadLabels(i);
         const auto pose = scan.ok() ? T_world_sonar.Interpolate(scan->stamp_s)
                                     : std::optional<Eigen::Isometry3d>();
-        if (!scan.ok() || !labels.ok() || !pose) {
+        const bool image =
+            scan.ok() && scan->range.width == sensor.width && scan->range.height == sensor.height;
+        if (!scan.ok() || !labels.ok() || !pose || !image) {
             if (!failed.exchange(true)) {
-                error = !scan.ok() ? scan.status()
-                        : !labels.ok()
-                            ? labels.status()
+                error = !scan.ok()     ? scan.status()
+                        : !labels.ok() ? labels.status()
+                        : !image
+                            ? InvalidArgument("scan " + std::to_string(i) +
+                                              " has no range image (labels need one)")
                             : OutOfRange("scan " + std::to_string(i) + " is outside the poses");
             }
             return;
@@ -107,7 +116,14 @@ Result<MeshEvaluation> EvaluateMesh(const TriangleMesh& mesh, const io::Dataset&
                 }
             }
         }
-    });
+    };
+    // In batches, so that progress is reported from the calling thread.
+    constexpr size_t kBatch = 64;
+    for (size_t begin = 0; begin < scans.size() && !failed; begin += kBatch) {
+        const size_t end = std::min(scans.size(), begin + kBatch);
+        tbb::parallel_for(begin, end, evaluate_scan);
+        if (progress) progress(end, scans.size());
+    }
     if (failed) return error;
     e.direct_points = direct;
     e.completeness = direct > 0 ? static_cast<double>(covered) / direct : 0.0;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 
 #include "core/status.hpp"
 #include "core/trajectory.hpp"
@@ -39,10 +40,11 @@ struct MeshEvaluation {
 };
 
 // `T_world_sonar` gives the pose of each scan (interpolated at its stamp). Fails when the dataset
-// has no ground-truth mesh or labels, or a scan is outside the poses.
-[[nodiscard]] Result<MeshEvaluation> EvaluateMesh(const TriangleMesh& mesh,
-                                                  const io::Dataset& dataset,
-                                                  const Trajectory& T_world_sonar,
-                                                  const MeshEvalOptions& options = {});
+// has no ground-truth mesh or labels, or a scan is outside the poses. `progress` (may be empty)
+// is called on the calling thread with (scans evaluated, scans to evaluate).
+[[nodiscard]] Result<MeshEvaluation> EvaluateMesh(
+    const TriangleMesh& mesh, const io::Dataset& dataset, const Trajectory& T_world_sonar,
+    const MeshEvalOptions& options = {},
+    const std::function<void(size_t done, size_t total)>& progress = {});
 
 }  // namespace sonarmap::engine

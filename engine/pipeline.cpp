@@ -120,6 +120,13 @@ struct Pipeline::Impl {
             return Status::Ok();
         }
         const Clock::time_point start = Clock::now();
+        if (config.defer_volume) {  // fused at Finish() (PipelineConfig::defer_volume)
+            const Status stored = volume->Store(scan, step->T_world_sonar, step->keyframe_index);
+            summary.integrate_s += Since(start);
+            if (!stored.ok()) return Named(name, stored);
+            unfused_scans = true;
+            return Status::Ok();
+        }
         const Result<volume::ScanStats> stats =
             volume->Integrate(scan, step->T_world_sonar, step->keyframe_index);
         summary.integrate_s += Since(start);
@@ -132,6 +139,7 @@ struct Pipeline::Impl {
     }
 
     PipelineConfig config;
+    bool unfused_scans = false;  // stored by defer_volume, not fused yet
     frontend::OdometryConfig odometry_config;
     SensorAiding aiding;
     LoopGraph graph;
@@ -258,11 +266,16 @@ Status Pipeline::UpdateVolume() {
         SONARMAP_RETURN_IF_ERROR(s.volume->MoveSubmap(id, T_world_keyframe[id]));
         moved = true;
     }
-    if (!moved) return Status::Ok();
+    if (!moved && !s.unfused_scans) return Status::Ok();
     const Clock::time_point start = Clock::now();
     SONARMAP_RETURN_IF_ERROR(s.volume->Rebuild());
     s.summary.integrate_s += Since(start);
     ++s.summary.volume_rebuilds;
+    s.unfused_scans = false;
+    // The map as it now stands: every stored scan fused once.
+    const volume::VolumeStats stats = s.volume->Stats();
+    s.summary.integrated_scans = stats.scans;
+    s.summary.suppressed_multipath = stats.suppressed_multipath;
     s.Log(LogLevel::kInfo, "volume re-fused at the optimised keyframes");
     return Status::Ok();
 }

@@ -18,10 +18,11 @@
 // that moved by less than a tenth of a voxel and 0.05 deg where they are, and re-fuses nothing
 // when none moved more). Between a loop and the next
 // UpdateVolume() the online mesh still shows the uncorrected submaps (or set
-// PipelineConfig::update_volume_on_loop). Within a submap the scans move rigidly with their
-// keyframe, whereas trajectory.tum interpolates the corrections of the keyframes around each
-// scan (engine/loop_graph.hpp); with keyframes 1 m apart the two differ by a fraction of the
-// correction between neighbouring keyframes.
+// PipelineConfig::update_volume_on_loop). Offline (`sonarmap map`), PipelineConfig::
+// defer_volume keeps the scans unfused and Finish() fuses the dive once, at the final poses. Within
+// a submap the scans move rigidly with their keyframe, whereas trajectory.tum interpolates the
+// corrections of the keyframes around each scan (engine/loop_graph.hpp); with keyframes 1 m apart
+// the two differ by a fraction of the correction between neighbouring keyframes.
 //
 // Not thread-safe: one caller at a time. Errors are values; the pipeline never prints, it
 // logs through the callback set with SetLogCallback.
@@ -45,6 +46,8 @@
 #include "volume/sonar_volume.hpp"
 
 namespace sonarmap::engine {
+
+struct GeoOrigin;  // engine/georef.hpp
 
 enum class LogLevel { kDebug = 0, kInfo = 1, kWarning = 2 };
 // Called on the thread that called the pipeline; must not call back into it.
@@ -89,6 +92,9 @@ struct SaveOptions {
     // the odometry and of the corrected trajectory (engine/trajectory_metrics.hpp).
     const Trajectory* T_world_sonar_truth = nullptr;
     double wall_s = 0.0;  // the caller's total time, for the real-time factor (0: not given)
+    // Where the world frame is on Earth (borrowed, may be null): report.json's "origin" and a
+    // sidecar mesh.georef.json next to mesh.ply (engine/georef.hpp).
+    const GeoOrigin* origin = nullptr;
 };
 
 class Pipeline {

@@ -38,6 +38,12 @@ struct PipelineConfig {
     // re-fuse them (Pipeline::UpdateVolume), so the online mesh never shows doubled walls.
     // Costs a re-integration of the whole dive per loop; off, the map follows at Finish().
     bool update_volume_on_loop = false;
+    // Offline: keep the scans (in their submaps) without fusing them, and fuse the whole dive
+    // once at Finish(), at the final poses: one integration instead of the online one plus the
+    // re-fusion after loop closure; the same map (Finish re-fuses the stored scans from empty
+    // grids either way). The mesh stays empty until Finish() (or an UpdateVolume() call).
+    // `sonarmap map` turns it on; an embedded, online pipeline leaves it off.
+    bool defer_volume = false;
 
     // Applies the switches above to the sub-configs.
     frontend::OdometryConfig EffectiveOdometry() const;

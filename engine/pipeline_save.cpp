@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "engine/georef.hpp"
 #include "engine/metrics_json.hpp"
 #include "engine/outputs.hpp"
 #include "engine/pipeline.hpp"
@@ -30,9 +31,11 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
     report["mode"] = MapModeName(config.mode);
     report["depth"] = config.depth ? "on" : "off";
     report["finished"] = finished();
+    if (options.origin != nullptr) report["origin"] = GeoOriginJson(*options.origin);
     if (volume() != nullptr) {
         const TriangleMesh mesh = ExtractMesh();
         SONARMAP_RETURN_IF_ERROR(io::WritePlyMesh(out + "mesh.ply", mesh));
+        SONARMAP_RETURN_IF_ERROR(UpdateGeorefSidecar(out + "mesh.ply", options.origin));
         SONARMAP_RETURN_IF_ERROR(volume()->Save(out + "map.vdb"));
         report["mesh_vertices"] = mesh.vertices.size();
         report["mesh_triangles"] = mesh.triangles.size();

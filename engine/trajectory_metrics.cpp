@@ -86,6 +86,7 @@ Result<TrajectoryMetrics> EvaluateTrajectory(const Trajectory& estimate,
     for (int k = 0; k < kLengths; ++k) {
         metrics.rte_percent_by_length.push_back(
             count_by_length[k] > 0 ? 100.0 * sum_by_length[k] / count_by_length[k] : 0.0);
+        metrics.rte_segments_by_length.push_back(count_by_length[k]);
     }
 
     std::vector<Eigen::Vector3d> p_est(n), p_gt(n);
@@ -105,6 +106,8 @@ Result<TrajectoryMetrics> EvaluateTrajectory(const Trajectory& estimate,
     metrics.ate_anchored_rmse_m = Rmse(anchored2, n);
     metrics.z_rmse_m = Rmse(z2, n);
     metrics.end_point_error_m = (T_anchor * p_est.back() - p_gt.back()).norm();
+    metrics.T_truth_estimate_aligned = T_align;
+    metrics.T_truth_estimate_anchored = T_anchor;
     return metrics;
 }
 

@@ -14,6 +14,7 @@
 // prior's gravity (docs/odometry.md).
 #pragma once
 
+#include <Eigen/Geometry>
 #include <vector>
 
 #include "core/status.hpp"
@@ -23,14 +24,18 @@ namespace sonarmap::engine {
 
 struct TrajectoryMetrics {
     size_t matched_poses = 0;
-    double path_length_m = 0.0;                 // of the ground truth over the matched poses
-    double rte_percent = 0.0;                   // Eq. (11), all segment lengths averaged
-    size_t rte_segments = 0;                    // (i, L) pairs averaged; 0 when the path is < 10 m
-    std::vector<double> rte_percent_by_length;  // one per L = 10, 20, ... 100 m (0: none)
-    double ate_rmse_m = 0.0;                    // after SE(3) Umeyama alignment
-    double ate_anchored_rmse_m = 0.0;           // after aligning the first poses
-    double z_rmse_m = 0.0;                      // after removing the first pose's z offset
-    double end_point_error_m = 0.0;             // anchored, last pose
+    double path_length_m = 0.0;                  // of the ground truth over the matched poses
+    double rte_percent = 0.0;                    // Eq. (11), all segment lengths averaged
+    size_t rte_segments = 0;                     // (i, L) pairs averaged; 0 when the path is < 10 m
+    std::vector<double> rte_percent_by_length;   // one per L = 10, 20, ... 100 m (0: none)
+    std::vector<size_t> rte_segments_by_length;  // (i, L) pairs behind each of those
+    double ate_rmse_m = 0.0;                     // after SE(3) Umeyama alignment
+    double ate_anchored_rmse_m = 0.0;            // after aligning the first poses
+    double z_rmse_m = 0.0;                       // after removing the first pose's z offset
+    double end_point_error_m = 0.0;              // anchored, last pose
+    // The two alignments above: estimate world -> ground-truth world.
+    Eigen::Isometry3d T_truth_estimate_aligned = Eigen::Isometry3d::Identity();   // Umeyama
+    Eigen::Isometry3d T_truth_estimate_anchored = Eigen::Isometry3d::Identity();  // first pose
 };
 
 // Matches `estimate` to `ground_truth` by stamp (within `max_stamp_offset_s`); fewer than 2

@@ -8,6 +8,8 @@ packages=(
     libeigen3-dev libtbb-dev libembree-dev libceres-dev git
     libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev
     libgtest-dev libgmock-dev libbenchmark-dev libopenvdb-dev libboost-iostreams-dev liboctomap-dev
+    libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+    python3-open3d  # a third-party mesh reader for the tests (tests/dive)
 )
 
 missing=()

@@ -4,8 +4,10 @@ add_subdirectory(sim)
 add_subdirectory(volume)
 add_subdirectory(frontend)
 add_subdirectory(backend)
+add_subdirectory(render)
 add_subdirectory(engine)
 add_subdirectory(bindings-c)
+add_subdirectory(dive)
 
 # Code style is part of the suite: clang-format (Google base, 4 spaces, 100 columns).
 find_program(CLANG_FORMAT clang-format)

@@ -131,8 +131,11 @@ Result<SonarVolume> SonarVolume::Create(const VolumeConfig& config, const Sensor
     return SonarVolume(std::make_unique<Impl>(config, sensor));
 }
 
-Result<ScanStats> SonarVolume::Integrate(const Scan& scan, const Eigen::Isometry3d& T_world_sonar,
-                                         int submap_id) {
+// Checks a scan for Integrate() and Store(), opens its submap and keeps it there (with
+// config.keep_scans_for_submaps); the ranges the sensor reports, others zeroed.
+Result<std::vector<float>> SonarVolume::Admit(const Scan& scan,
+                                              const Eigen::Isometry3d& T_world_sonar,
+                                              int submap_id) {
     const SensorModel& s = impl_->sensor;
     const std::string name = "scan " + std::to_string(scan.index);
     if (scan.range.empty()) {
@@ -168,7 +171,22 @@ Result<ScanStats> SonarVolume::Integrate(const Scan& scan, const Eigen::Isometry
         }
         it->second.scans.push_back(std::move(stored));
     }
-    return impl_->IntegrateRanges(std::move(range), T_world_sonar);
+    return range;
+}
+
+Result<ScanStats> SonarVolume::Integrate(const Scan& scan, const Eigen::Isometry3d& T_world_sonar,
+                                         int submap_id) {
+    Result<std::vector<float>> range = Admit(scan, T_world_sonar, submap_id);
+    if (!range.ok()) return range.status();
+    return impl_->IntegrateRanges(std::move(range).value(), T_world_sonar);
+}
+
+Status SonarVolume::Store(const Scan& scan, const Eigen::Isometry3d& T_world_sonar, int submap_id) {
+    if (!impl_->config.keep_scans_for_submaps) {
+        return InvalidArgument("cannot store scan " + std::to_string(scan.index) +
+                               " unfused: the volume was created without keeping scans");
+    }
+    return Admit(scan, T_world_sonar, submap_id).status();
 }
 
 TriangleMesh SonarVolume::ExtractMesh(const MeshOptions& options) const {

@@ -71,6 +71,12 @@ class SonarVolume {
                                               const Eigen::Isometry3d& T_world_sonar,
                                               int submap_id = 0);
 
+    // Keeps the scan in submap `submap_id` as Integrate() does, without fusing it: the next
+    // Rebuild() fuses it (an offline dive fused once, at its final poses, instead of online and
+    // again after loop closure). Needs config.keep_scans_for_submaps; Integrate()'s errors.
+    [[nodiscard]] Status Store(const Scan& scan, const Eigen::Isometry3d& T_world_sonar,
+                               int submap_id = 0);
+
     // Zero crossing of the TSDF, gated and scored (volume/meshing.hpp), with a per-vertex
     // "confidence" attribute.
     TriangleMesh ExtractMesh(const MeshOptions& options = {}) const;
@@ -100,6 +106,8 @@ class SonarVolume {
 
   private:
     struct Impl;
+    Result<std::vector<float>> Admit(const Scan& scan, const Eigen::Isometry3d& T_world_sonar,
+                                     int submap_id);
     explicit SonarVolume(std::unique_ptr<Impl> impl);
     std::unique_ptr<Impl> impl_;
 };

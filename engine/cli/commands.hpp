@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -21,5 +22,20 @@ void AddSimulateCommand(CLI::App& app, CommandList* commands);
 void AddOdometryCommand(CLI::App& app, CommandList* commands);
 void AddIntegrateCommand(CLI::App& app, CommandList* commands);
 void AddMapCommand(CLI::App& app, CommandList* commands);
+void AddEvalCommand(CLI::App& app, CommandList* commands);
+void AddRenderCommand(CLI::App& app, CommandList* commands);
+
+// What `sonarmap render` draws (engine/cli/render_command.cpp); `map` renders its output folder
+// the same way at its end.
+struct RenderRequest {
+    std::string out_dir;
+    std::string truth;  // a dataset with groundtruth.tum, or empty
+    std::string color = "height";
+    std::string size = "1024x768";
+    bool quiet = false;
+};
+// Renders the pictures and lists them on stdout (unless quiet); on an error one line on stderr
+// starting "sonarmap <command>: ". Returns the exit code.
+int RenderPictures(const char* command, const RenderRequest& request);
 
 }  // namespace sonarmap::cli

@@ -1,9 +1,11 @@
 // sonarmap integrate DATASET --poses FILE.tum --out DIR [--voxel-m V] [--no-cones]
-//                    [--no-multipath-filter] [--eval] [--quiet]
+//                    [--no-multipath-filter] [--eval] [--origin LAT,LON,ALT [--heading-deg H]]
+//                    [--quiet]
 // Maps a dataset from given poses (e.g. its groundtruth.tum): each scan's pose is interpolated
 // at its stamp. Writes DIR/mesh.ply (with a per-vertex "confidence"), DIR/map.vdb and
 // DIR/report.json (rates, voxels, memory, suppressed echoes; with --eval also the mesh metrics
-// against the dataset's ground truth).
+// against the dataset's ground truth); with --origin also DIR/mesh.georef.json
+// (engine/georef.hpp) and an "origin" object in the report.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,6 +16,7 @@
 
 #include "engine/cli/commands.hpp"
 #include "engine/cli/progress.hpp"
+#include "engine/georef.hpp"
 #include "engine/integrate_run.hpp"
 #include "engine/mesh_metrics.hpp"
 #include "io/atomic_file.hpp"
@@ -35,6 +38,8 @@ struct IntegrateArgs {
     bool eval = false;
     bool quiet = false;
     size_t max_scans = 0;
+    std::string origin;       // LAT,LON,ALT of world (0, 0, 0); empty: not georeferenced
+    std::string heading_deg;  // of world +x, clockwise from north; empty: unknown
 };
 
 // Peak resident memory of this process (VmHWM), bytes; 0 when unknown.
@@ -58,6 +63,9 @@ int Fail(const Status& status) {
 }
 
 int RunIntegrate(const IntegrateArgs& args) {
+    const Result<std::optional<engine::GeoOrigin>> origin =
+        engine::GeoOriginFromArgs(args.origin, args.heading_deg);
+    if (!origin.ok()) return Fail(origin.status());
     const Result<io::Dataset> dataset = io::Dataset::Open(args.dataset);
     if (!dataset.ok()) return Fail(dataset.status());
     const Result<Trajectory> poses = io::ReadTum(args.poses);
@@ -98,6 +106,8 @@ int RunIntegrate(const IntegrateArgs& args) {
     const std::string map_path = args.out_dir + "/map.vdb";
     const Status mesh_written = io::WritePlyMesh(mesh_path, mesh);
     if (!mesh_written.ok()) return Fail(mesh_written);
+    const Status sidecar = engine::UpdateGeorefSidecar(mesh_path, *origin ? &**origin : nullptr);
+    if (!sidecar.ok()) return Fail(sidecar);
     const Status map_written = volume->Save(map_path);
     if (!map_written.ok()) return Fail(map_written);
 
@@ -108,6 +118,7 @@ int RunIntegrate(const IntegrateArgs& args) {
     j["voxel_m"] = args.voxel_m;
     j["cones"] = !args.no_cones;
     j["multipath_filter"] = !args.no_multipath_filter;
+    if (*origin) j["origin"] = engine::GeoOriginJson(**origin);
     j["scans"] = n;
     j["integrate_s"] = integrate_s;
     j["wall_s"] = wall_s;
@@ -178,6 +189,12 @@ void AddIntegrateCommand(CLI::App& app, CommandList* commands) {
                   "Score the mesh against the dataset's ground truth into report.json");
     sub->add_flag("--quiet", args->quiet, "No progress line");
     sub->add_option("--max-scans", args->max_scans, "Only the first N scans (0 = all)");
+    sub->add_option("--origin", args->origin,
+                    "LAT,LON,ALT (WGS84 degrees, metres) of the poses' world origin: into "
+                    "report.json and mesh.georef.json");
+    sub->add_option("--heading-deg", args->heading_deg,
+                    "Heading of the world +x axis, degrees clockwise from true north (with "
+                    "--origin)");
     commands->emplace_back(sub, [args] { return RunIntegrate(*args); });
 }
 

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
     AddOdometryCommand(app, &commands);
     AddIntegrateCommand(app, &commands);
     AddMapCommand(app, &commands);
+    AddEvalCommand(app, &commands);
+    AddRenderCommand(app, &commands);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,11 +1,13 @@
 // sonarmap map DATASET --out DIR [--mode sonar|fusion] [--depth on|off] [--config FILE.yaml]
-//              [--voxel-m V] [--no-loops] [--no-volume] [--quiet]
+//              [--voxel-m V] [--no-loops] [--no-volume] [--origin LAT,LON,ALT [--heading-deg H]]
+//              [--no-render] [--quiet]
 // The dataset pushed through engine::Pipeline (engine/dataset_run.hpp), the same code an
 // embedded pipeline runs online: odometry (sonar: constant-velocity prior; fusion: VIO prior),
 // loop closure and the pose graph over keyframes, the volume in keyframe submaps that follow the
 // optimised keyframes at the end (so walls are never doubled). Writes trajectory.tum
 // (optimised), odometry.tum, keyframes.csv (optimised), loops.csv, mesh.ply, map.vdb and
-// report.json.
+// report.json; with --origin also mesh.georef.json (engine/georef.hpp); then the pictures of
+// `sonarmap render` (render_*.png) unless --no-render.
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -15,6 +17,7 @@
 #include "engine/cli/commands.hpp"
 #include "engine/cli/progress.hpp"
 #include "engine/dataset_run.hpp"
+#include "engine/georef.hpp"
 #include "engine/pipeline.hpp"
 #include "engine/trajectory_metrics.hpp"
 #include "frontend/config.hpp"
@@ -33,6 +36,9 @@ struct MapArgs {
     bool no_loops = false;
     bool no_volume = false;
     bool quiet = false;
+    std::string origin;       // LAT,LON,ALT of world (0, 0, 0); empty: not georeferenced
+    std::string heading_deg;  // of world +x, clockwise from north; empty: unknown
+    bool no_render = false;
 };
 
 int Fail(const Status& status) {
@@ -46,6 +52,9 @@ double Since(std::chrono::steady_clock::time_point start) {
 
 int RunMap(const MapArgs& args) {
     const auto start = std::chrono::steady_clock::now();
+    const Result<std::optional<engine::GeoOrigin>> origin =
+        engine::GeoOriginFromArgs(args.origin, args.heading_deg);
+    if (!origin.ok()) return Fail(origin.status());
     engine::PipelineConfig config;
     if (!args.config_file.empty()) {
         Result<frontend::OdometryConfig> loaded = frontend::LoadOdometryConfig(args.config_file);
@@ -57,6 +66,7 @@ int RunMap(const MapArgs& args) {
     config.loops = !args.no_loops;
     config.volume = !args.no_volume;
     config.volume_config.voxel_size_m = args.voxel_m;
+    config.defer_volume = true;  // offline: the dive is fused once, at Finish's final poses
     const Result<io::Dataset> dataset = io::Dataset::Open(args.dataset);
     if (!dataset.ok()) return Fail(dataset.status());
     Result<engine::Pipeline> pipeline =
@@ -75,6 +85,7 @@ int RunMap(const MapArgs& args) {
 
     engine::SaveOptions save;
     save.dataset = args.dataset;
+    if (*origin) save.origin = &**origin;
     std::optional<Trajectory> truth;
     if (dataset->info().groundtruth) {
         Result<Trajectory> loaded = dataset->LoadGroundTruth();
@@ -106,6 +117,14 @@ int RunMap(const MapArgs& args) {
     }
     std::printf("  outputs in %s (trajectory.tum, loops.csv%s, report.json)\n",
                 args.out_dir.c_str(), args.no_volume ? "" : ", mesh.ply, map.vdb");
+    if (!args.no_render) {
+        // The outputs above are complete: pictures that fail are a warning, not a failed map.
+        RenderRequest render;
+        render.out_dir = args.out_dir;
+        if (truth) render.truth = args.dataset;
+        render.quiet = args.quiet;
+        RenderPictures("map: warning: no pictures", render);
+    }
     return kExitOk;
 }
 
@@ -128,6 +147,14 @@ void AddMapCommand(CLI::App& app, CommandList* commands) {
         ->capture_default_str();
     sub->add_flag("--no-loops", args->no_loops, "Odometry and graph without loop closure");
     sub->add_flag("--no-volume", args->no_volume, "Trajectory only: no mesh or map");
+    sub->add_option("--origin", args->origin,
+                    "LAT,LON,ALT (WGS84 degrees, metres) of the world origin: into report.json "
+                    "and mesh.georef.json");
+    sub->add_option("--heading-deg", args->heading_deg,
+                    "Heading of the world +x axis, degrees clockwise from true north (with "
+                    "--origin)");
+    sub->add_flag("--no-render", args->no_render,
+                  "No pictures (render_*.png, as `sonarmap render` draws them)");
     sub->add_flag("--quiet", args->quiet, "No progress line");
     commands->emplace_back(sub, [args] { return RunMap(*args); });
 }

@@ -1,1 +1,13 @@
 sonarmap_test(engine_test SOURCES loop_graph_test.cpp pipeline_test.cpp DEPS sonarmap::engine sonarmap::sim)
+# Metrics with known answers and georeferencing: small and fast, no simulation.
+sonarmap_test(engine_eval_test
+    SOURCES trajectory_metrics_test.cpp eval_run_test.cpp georef_test.cpp
+    DEPS sonarmap::engine nlohmann_json::nlohmann_json)
+
+# The command line of eval and --origin: exit codes, one-line errors, sidecar and eval.json.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+    add_test(NAME cli.eval_georef
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval_georef.sh $<TARGET_FILE:sonarmap>)
+    set_tests_properties(cli.eval_georef PROPERTIES TIMEOUT 120)
+endif()

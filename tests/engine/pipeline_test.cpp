@@ -103,7 +103,13 @@ TEST_F(PipelineTest, OnlineStreamGivesTheOfflineTrajectoryBitForBit) {
     }
     std::stable_sort(events.begin(), events.end(),
                      [](const Event& a, const Event& b) { return a.arrival_s < b.arrival_s; });
-    auto online = Pipeline::Create(FusionConfig(*dataset));
+    // With the volume deferred (PipelineConfig::defer_volume): nothing fused until Finish(),
+    // then the map the offline pipeline has after its re-fusion at Finish().
+    PipelineConfig online_config = FusionConfig(*dataset);
+    online_config.volume = true;
+    online_config.volume_config.voxel_size_m = 0.2;
+    online_config.defer_volume = true;
+    auto online = Pipeline::Create(online_config);
     ASSERT_TRUE(online.ok());
     int loops_seen = 0;
     for (const Event& e : events) {
@@ -124,7 +130,18 @@ TEST_F(PipelineTest, OnlineStreamGivesTheOfflineTrajectoryBitForBit) {
             EXPECT_TRUE(online->CurrentPose()->isApprox(step->T_world_sonar, 0.0));
         }
     }
+    EXPECT_TRUE(online->ExtractMesh().vertices.empty()) << "deferred: nothing fused yet";
     ASSERT_TRUE(online->Finish().ok());
+    ASSERT_EQ(offline.Summary().volume_rebuilds, 1u);
+    const TriangleMesh offline_mesh = offline_->ExtractMesh();
+    const TriangleMesh online_mesh = online->ExtractMesh();
+    ASSERT_GT(offline_mesh.vertices.size(), 1000u);
+    ASSERT_EQ(online_mesh.vertices.size(), offline_mesh.vertices.size());
+    ASSERT_EQ(online_mesh.triangles.size(), offline_mesh.triangles.size());
+    for (size_t i = 0; i < online_mesh.vertices.size(); ++i) {
+        ASSERT_EQ(online_mesh.vertices[i], offline_mesh.vertices[i]) << "vertex " << i;
+    }
+    EXPECT_EQ(online->Summary().integrated_scans, offline.Summary().integrated_scans);
 
     EXPECT_GT(loops_seen, 0) << "the way out must close loops with the way in";
     EXPECT_EQ(online->Summary().loops_accepted, offline.Summary().loops_accepted);

@@ -163,6 +163,43 @@ TEST(SonarVolume, MovedSubmapIsRefusedWithoutADoubledWall) {
     EXPECT_FALSE(volume.RemoveSubmap(1).ok());
 }
 
+// Store() keeps a scan without fusing it; Rebuild() then gives the map Integrate() does.
+TEST(SonarVolume, StoredScansAreFusedByRebuildAsIntegrated) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Raycaster truth = MakeRaycaster(testing::WallMesh(6.0, 8.0));
+    VolumeConfig config;
+    config.keep_scans_for_submaps = true;
+    SonarVolume integrated = MakeVolume(config);
+    SonarVolume stored = MakeVolume(config);
+    const Eigen::Isometry3d T0 = LookAt({0.0, 0.0, 0.0}, {6, 0, 0});
+    const Eigen::Isometry3d T1 = LookAt({0.0, 1.0, 0.0}, {6, 0, 0});
+    const Scan a = RenderScan(truth, sensor, T0, 0), b = RenderScan(truth, sensor, T1, 1);
+    ASSERT_TRUE(integrated.Integrate(a, T0, 0).ok());
+    ASSERT_TRUE(integrated.Integrate(b, T1, 1).ok());
+    ASSERT_TRUE(stored.Store(a, T0, 0).ok());
+    ASSERT_TRUE(stored.Store(b, T1, 1).ok());
+    EXPECT_TRUE(stored.ExtractMesh().vertices.empty()) << "stored, not fused";
+    EXPECT_EQ(stored.SubmapIds(), integrated.SubmapIds());
+    ASSERT_TRUE(integrated.Rebuild().ok());
+    ASSERT_TRUE(stored.Rebuild().ok());
+    const TriangleMesh expected = integrated.ExtractMesh(), mesh = stored.ExtractMesh();
+    ASSERT_GT(mesh.vertices.size(), 1000u);
+    ASSERT_EQ(mesh.vertices.size(), expected.vertices.size());
+    for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+        ASSERT_EQ(mesh.vertices[i], expected.vertices[i]) << "vertex " << i;
+    }
+    // The same checks as Integrate(); and without kept scans there is nothing to store into.
+    Scan empty;
+    EXPECT_FALSE(stored.Store(empty, T0, 0).ok());
+    EXPECT_FALSE(stored.Store(a, T0, -1).ok());
+    VolumeConfig unkept_config;
+    unkept_config.keep_scans_for_submaps = false;
+    SonarVolume unkept = MakeVolume(unkept_config);
+    const Status refused = unkept.Store(a, T0, 0);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_NE(refused.message().find("without keeping scans"), std::string::npos);
+}
+
 TEST(SonarVolume, VdbRoundTripKeepsGridsAndMetadata) {
     const SensorModel sensor = SensorModel::Sonar3D15Navigation();
     const Raycaster truth = MakeRaycaster(testing::WallMesh(5.0, 6.0));

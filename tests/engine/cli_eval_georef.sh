@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# The `sonarmap` command line for eval and --origin: exit codes, one-line errors, the files.
+# Usage: cli_eval_georef.sh SONARMAP_BINARY
+# A 2 s simulated cave (10 scans) is integrated from its ground truth with --origin; the sidecar
+# and report must hold the origin, eval must score the mesh, and bad input must exit 1 with one
+# line on stderr that says what was wrong.
+set -euo pipefail
+sonarmap="$1"
+work="$(mktemp -d "${TMPDIR:-/tmp}/sonarmap_cli_eval.XXXXXX")"
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# `expect_bad_input PATTERN ARGS...`: exit code 1 and PATTERN in a one-line stderr.
+expect_bad_input() {
+    local pattern="$1"; shift
+    local code=0
+    "$sonarmap" "$@" >"$work/out.txt" 2>"$work/err.txt" || code=$?
+    [ "$code" -eq 1 ] || fail "exit $code, not 1: $* ($(cat "$work/err.txt"))"
+    [ "$(wc -l <"$work/err.txt")" -eq 1 ] || fail "not one line: $*: $(cat "$work/err.txt")"
+    grep -q -- "$pattern" "$work/err.txt" || fail "no '$pattern' in: $(cat "$work/err.txt")"
+}
+json() {  # json FILE EXPRESSION: prints the Python expression over the parsed file `j`
+    python3 -c "import json, sys; j = json.load(open(sys.argv[1])); print($2)" "$1"
+}
+
+ds="$work/ds"
+"$sonarmap" simulate --scene cave_loop --seed 1 --duration-s 2 --out "$ds" --quiet >/dev/null
+
+out="$work/integrated"
+"$sonarmap" integrate "$ds" --poses "$ds/groundtruth.tum" --out "$out" --quiet \
+    --origin=-33.85,151.21,-2.5 --heading-deg 30 >/dev/null
+[ -f "$out/mesh.georef.json" ] || fail "no mesh.georef.json next to mesh.ply"
+[ "$(json "$out/mesh.georef.json" "j['origin']['latitude_deg']")" = "-33.85" ] || fail "sidecar"
+[ "$(json "$out/mesh.georef.json" "j['heading_deg']")" = "30.0" ] || fail "sidecar heading"
+[ "$(json "$out/report.json" "j['origin']['altitude_m']")" = "-2.5" ] || fail "report origin"
+
+# integrate writes no trajectory: eval says how to name one, then scores the mesh.
+expect_bad_input "--trajectory" eval "$out" --truth "$ds"
+"$sonarmap" eval "$out" --truth "$ds" --trajectory "$ds/groundtruth.tum" --mesh-align none \
+    --quiet >"$work/table.txt"
+grep -q "completeness" "$work/table.txt" || fail "no mesh line in the table"
+[ "$(json "$out/eval.json" "j['trajectory']['ate_rmse_m'] < 1e-9")" = "True" ] || fail "ATE"
+[ "$(json "$out/eval.json" "j['mesh']['accuracy']['mean_m'] < 0.05")" = "True" ] || fail "acc"
+[ "$(json "$out/eval.json" "j['mesh']['completeness']['ratio'] > 0.8")" = "True" ] ||
+    fail "completeness $(json "$out/eval.json" "j['mesh']['completeness']")"
+
+# Bad --origin and --heading-deg values, before any work is done.
+for origin in "91,0,0" "nan,0,0" "1,2"; do  # the rest: GeorefTest.RejectsBadOrigins...
+    expect_bad_input "origin '$origin'" integrate "$ds" --poses "$ds/groundtruth.tum" \
+        --out "$work/bad" --origin "$origin"
+done
+expect_bad_input "latitude 91 is outside" map "$ds" --out "$work/bad" --origin 91,0,0
+expect_bad_input "needs an origin" map "$ds" --out "$work/bad" --heading-deg 10
+[ ! -e "$work/bad" ] || fail "a rejected command wrote $work/bad"
+
+# Hostile eval inputs: a cut TUM line, stamps that miss the truth, a missing dataset.
+bad="$work/badrun"
+mkdir -p "$bad"
+head -n 3 "$ds/groundtruth.tum" >"$bad/trajectory.tum"
+printf '9.9 1 2' >>"$bad/trajectory.tum"
+expect_bad_input "trajectory.tum:4: expected 8 columns" eval "$bad" --truth "$ds"
+printf '500 0 0 0 0 0 0 1\n501 1 0 0 0 0 0 1\n' >"$bad/trajectory.tum"
+expect_bad_input "only 0 poses" eval "$bad" --truth "$ds"
+expect_bad_input "nowhere" eval "$bad" --truth "$work/nowhere"
+echo "cli_eval_georef: ok"
