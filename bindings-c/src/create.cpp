@@ -97,6 +97,8 @@ sonarmap_status ConfigFromC(const sonarmap_config& c, engine::PipelineConfig* co
     config->sensor.range_min_m = c.sensor.range_min_m;
     config->sensor.range_max_m = c.sensor.range_max_m;
     config->sensor.rate_hz = c.sensor.rate_hz;
+    config->sensor.beam_width_horizontal_deg = c.sensor.beam_width_horizontal_deg;
+    config->sensor.beam_width_vertical_deg = c.sensor.beam_width_vertical_deg;
     if (c.odometry_config_path != nullptr) {
         Result<frontend::OdometryConfig> odometry =
             frontend::LoadOdometryConfig(c.odometry_config_path);
@@ -176,6 +178,8 @@ void sonarmap_config_init(sonarmap_config* config) {
     config->sensor.range_min_m = defaults.sensor.range_min_m;
     config->sensor.range_max_m = defaults.sensor.range_max_m;
     config->sensor.rate_hz = defaults.sensor.rate_hz;
+    config->sensor.beam_width_horizontal_deg = defaults.sensor.beam_width_horizontal_deg;
+    config->sensor.beam_width_vertical_deg = defaults.sensor.beam_width_vertical_deg;
     config->odometry_config_path = nullptr;
 }
 

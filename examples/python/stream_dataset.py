@@ -20,7 +20,8 @@ class Sensor(C.Structure):
     _fields_ = [("width", C.c_int32), ("height", C.c_int32),
                 ("fov_horizontal_deg", C.c_double), ("fov_vertical_deg", C.c_double),
                 ("range_min_m", C.c_double), ("range_max_m", C.c_double),
-                ("rate_hz", C.c_double)]
+                ("rate_hz", C.c_double), ("beam_width_horizontal_deg", C.c_double),
+                ("beam_width_vertical_deg", C.c_double)]
 
 
 class Config(C.Structure):
@@ -147,7 +148,8 @@ def read_dataset_yaml(path):
     text = open(path).read()
     info = {}
     for key in ("width", "height", "fov_horizontal_deg", "fov_vertical_deg", "range_min_m",
-                "range_max_m", "range_scale_m", "rate_hz", "z_surface_m"):
+                "range_max_m", "range_scale_m", "rate_hz", "z_surface_m",
+                "beam_width_horizontal_deg", "beam_width_vertical_deg"):
         match = re.search(r"^\s+%s:\s*([-+0-9.eE]+)\s*$" % key, text, re.M)
         if match:
             info[key] = float(match.group(1))
@@ -193,6 +195,9 @@ def main():
     for key in ("fov_horizontal_deg", "fov_vertical_deg", "range_min_m", "range_max_m",
                 "rate_hz"):
         setattr(config.sensor, key, info[key])
+    for key in ("beam_width_horizontal_deg", "beam_width_vertical_deg"):  # optional in the yaml
+        if key in info:
+            setattr(config.sensor, key, info[key])
     engine = C.c_void_p()
     check(lib, lib.sonarmap_engine_create(C.byref(config), C.byref(engine)), None, "create")
     try:

@@ -115,6 +115,13 @@ static void TestCreation(const char* scratch) {
     CHECK_STATUS(sonarmap_engine_create(&config, &engine), SONARMAP_INVALID_ARGUMENT, NULL,
                  "voxel");
     sonarmap_config_init(&config);
+    CHECK(config.sensor.beam_width_horizontal_deg == 0.6);
+    CHECK(config.sensor.beam_width_vertical_deg == 2.4);
+    config.sensor.beam_width_vertical_deg = NAN;
+    CHECK_STATUS(sonarmap_engine_create(&config, &engine), SONARMAP_INVALID_ARGUMENT, NULL,
+                 "beam_width_vertical_deg");
+    CHECK(engine == NULL);
+    sonarmap_config_init(&config);
     config.T_sonar_camera[0] = NAN;
     CHECK_STATUS(sonarmap_engine_create(&config, &engine), SONARMAP_INVALID_ARGUMENT, NULL,
                  "T_sonar_camera");

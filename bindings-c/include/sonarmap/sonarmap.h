@@ -89,6 +89,9 @@ typedef struct sonarmap_sensor {
     double range_min_m;        /* 0.3 */
     double range_max_m;        /* 15 */
     double rate_hz;            /* 5 */
+    /* -3 dB two-way beam widths: the footprint of each pixel's cone in the volume */
+    double beam_width_horizontal_deg; /* 0.6 (across yaw) */
+    double beam_width_vertical_deg;   /* 2.4 (across pitch) */
 } sonarmap_sensor;
 
 /* Engine configuration. Always call sonarmap_config_init() first, then change fields. */
