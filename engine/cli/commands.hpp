@@ -25,6 +25,17 @@ void AddMapCommand(CLI::App& app, CommandList* commands);
 void AddEvalCommand(CLI::App& app, CommandList* commands);
 void AddRenderCommand(CLI::App& app, CommandList* commands);
 
+// --origin LAT,LON,ALT and --heading-deg H of `map` and `integrate`, as strings for
+// engine::GeoOriginFromArgs (which checks them).
+inline void AddGeoOriginOptions(CLI::App* sub, std::string* origin, std::string* heading_deg) {
+    sub->add_option("--origin", *origin,
+                    "LAT,LON,ALT (WGS84 degrees, metres) of the world origin: into report.json "
+                    "and mesh.georef.json");
+    sub->add_option("--heading-deg", *heading_deg,
+                    "Heading of the world +x axis, degrees clockwise from true north (with "
+                    "--origin)");
+}
+
 // What `sonarmap render` draws (engine/cli/render_command.cpp); `map` renders its output folder
 // the same way at its end.
 struct RenderRequest {

@@ -189,12 +189,7 @@ void AddIntegrateCommand(CLI::App& app, CommandList* commands) {
                   "Score the mesh against the dataset's ground truth into report.json");
     sub->add_flag("--quiet", args->quiet, "No progress line");
     sub->add_option("--max-scans", args->max_scans, "Only the first N scans (0 = all)");
-    sub->add_option("--origin", args->origin,
-                    "LAT,LON,ALT (WGS84 degrees, metres) of the poses' world origin: into "
-                    "report.json and mesh.georef.json");
-    sub->add_option("--heading-deg", args->heading_deg,
-                    "Heading of the world +x axis, degrees clockwise from true north (with "
-                    "--origin)");
+    AddGeoOriginOptions(sub, &args->origin, &args->heading_deg);
     commands->emplace_back(sub, [args] { return RunIntegrate(*args); });
 }
 

@@ -147,12 +147,7 @@ void AddMapCommand(CLI::App& app, CommandList* commands) {
         ->capture_default_str();
     sub->add_flag("--no-loops", args->no_loops, "Odometry and graph without loop closure");
     sub->add_flag("--no-volume", args->no_volume, "Trajectory only: no mesh or map");
-    sub->add_option("--origin", args->origin,
-                    "LAT,LON,ALT (WGS84 degrees, metres) of the world origin: into report.json "
-                    "and mesh.georef.json");
-    sub->add_option("--heading-deg", args->heading_deg,
-                    "Heading of the world +x axis, degrees clockwise from true north (with "
-                    "--origin)");
+    AddGeoOriginOptions(sub, &args->origin, &args->heading_deg);
     sub->add_flag("--no-render", args->no_render,
                   "No pictures (render_*.png, as `sonarmap render` draws them)");
     sub->add_flag("--quiet", args->quiet, "No progress line");

@@ -56,6 +56,18 @@ class LoopClosureTest : public ::testing::Test {
         return keyframe;
     }
 
+    // The 21 inbound keyframes (every 2 s from t = 150 s), their true poses, estimates = truth.
+    void RenderInbound(std::vector<frontend::Keyframe>* keyframes,
+                       std::vector<Eigen::Isometry3d>* truth,
+                       std::vector<Eigen::Isometry3d>* estimate) {
+        for (int i = 0; i <= 20; ++i) {
+            const double t = 150.0 + 2.0 * i;
+            truth->push_back(*scene_->T_world_sonar.Interpolate(t));
+            keyframes->push_back(Render(truth->back(), t, i));
+            estimate->push_back(truth->back());
+        }
+    }
+
     // The pose on the way out closest to `p_world`.
     Eigen::Isometry3d ReturnPoseNear(const Eigen::Vector3d& p_world, double after_s) const {
         double best = 1e9;
@@ -80,12 +92,7 @@ sim::SonarSimulator* LoopClosureTest::simulator_ = nullptr;
 TEST_F(LoopClosureTest, RecoversTheRelativePoseOfARevisitAndRejectsAWrongPlace) {
     std::vector<frontend::Keyframe> keyframes;
     std::vector<Eigen::Isometry3d> truth, estimate;
-    for (int i = 0; i <= 20; ++i) {
-        const double t = 150.0 + 2.0 * i;
-        truth.push_back(*scene_->T_world_sonar.Interpolate(t));
-        keyframes.push_back(Render(truth.back(), t, i));
-        estimate.push_back(truth.back());
-    }
+    RenderInbound(&keyframes, &truth, &estimate);
     // The revisit: on the way back (after the turn at ~470 s), near keyframe 10, turned round.
     const Eigen::Isometry3d revisit = ReturnPoseNear(truth[10].translation(), 500.0);
     ASSERT_LT((revisit.translation() - truth[10].translation()).norm(), 1.0);
@@ -130,12 +137,7 @@ double TiltDeg(const Eigen::Isometry3d& T) {
 TEST_F(LoopClosureTest, GravityAlignedKeyframesKeepTheLoopsTilt) {
     std::vector<frontend::Keyframe> keyframes;
     std::vector<Eigen::Isometry3d> truth, estimate;
-    for (int i = 0; i <= 20; ++i) {
-        const double t = 150.0 + 2.0 * i;
-        truth.push_back(*scene_->T_world_sonar.Interpolate(t));
-        keyframes.push_back(Render(truth.back(), t, i));
-        estimate.push_back(truth.back());
-    }
+    RenderInbound(&keyframes, &truth, &estimate);
     const Eigen::Isometry3d revisit = ReturnPoseNear(truth[10].translation(), 500.0);
     keyframes.push_back(Render(revisit, 900.0, 99));
     Eigen::Isometry3d drifted = revisit;

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
 
 #include "core/raycaster.hpp"
 #include "frontend/adaptive_threshold.hpp"
@@ -140,6 +142,33 @@ TEST(RegistrationTest, ExtrapolationReachesTheSamePoseInFewerIterations) {
     EXPECT_LT(AngleDeg(difference), 0.01);
     EXPECT_LT(stretched.result.iterations, 0.8 * plain.result.iterations)
         << "plain " << plain.result.iterations << ", extrapolated " << stretched.result.iterations;
+}
+
+// The pruned 2 x 2 x 2 search (voxel_hash_map.cpp) must still find every map point within
+// voxel / 2 of the query exactly: checked against brute force over random points and queries.
+TEST(VoxelHashMapTest, ClosestNeighbourMatchesBruteForceWithinHalfAVoxel) {
+    const double voxel_m = 0.15;
+    VoxelHashMap map(voxel_m, 1e9, 8);
+    std::mt19937 random(7);
+    std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
+    std::vector<Eigen::Vector3d> points(3000);
+    for (Eigen::Vector3d& p : points)
+        p = {coordinate(random), coordinate(random), coordinate(random)};
+    map.AddPoints(points);
+    const std::vector<Eigen::Vector3d> kept = map.Points();  // at most 8 a voxel stay
+    int checked = 0;
+    for (int i = 0; i < 5000; ++i) {
+        const Eigen::Vector3d q(coordinate(random), coordinate(random), coordinate(random));
+        double best = std::numeric_limits<double>::infinity();
+        for (const Eigen::Vector3d& p : kept) best = std::min(best, (p - q).norm());
+        if (best > 0.5 * voxel_m) continue;
+        Eigen::Vector3d closest;
+        double distance_m = 0.0;
+        ASSERT_TRUE(map.ClosestNeighbour(q, &closest, &distance_m));
+        ASSERT_NEAR(distance_m, best, 1e-6) << "query " << q.transpose();
+        ++checked;
+    }
+    EXPECT_GT(checked, 1000);
 }
 
 TEST(AdaptiveThresholdTest, ShrinksAsMotionGetsPredictable) {
