@@ -8,3 +8,7 @@ sonarmap_component(volume
     PUBLIC_DEPS sonarmap::core
     PRIVATE_DEPS OpenVDB::openvdb TBB::tbb)
 target_compile_definitions(sonarmap_volume PRIVATE SONARMAP_VERSION="${PROJECT_VERSION}")
+# sqrt without the errno branch and selects without FP-trap concerns, so that the voxel
+# projection loop vectorises (volume/block_updater.cpp); values are unchanged (no fast-math).
+target_compile_options(sonarmap_volume PRIVATE
+    $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math>)

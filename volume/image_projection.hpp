@@ -30,6 +30,22 @@ inline float FastAtan2(float y, float x) {
     return y < 0.0f ? -r : r;
 }
 
+// FastAtan2 with selects instead of branches (the same arithmetic, the same results), for loops
+// over voxels that the compiler vectorises.
+inline float FastAtan2Select(float y, float x) {
+    const float ax = std::abs(x), ay = std::abs(y);
+    const float mx = std::max(ax, ay), mn = std::min(ax, ay);
+    const float a = mn / std::max(mx, 1.17549435e-38f);  // 0 at the origin, as FastAtan2
+    const float s = a * a;
+    float r =
+        a * (0.99997726f +
+             s * (-0.33262347f +
+                  s * (0.19354346f + s * (-0.11643287f + s * (0.05265332f - s * 0.01172120f)))));
+    r = ay > ax ? 1.57079637f - r : r;
+    r = x < 0.0f ? 3.14159274f - r : r;
+    return y < 0.0f ? -r : r;
+}
+
 struct ImageProjection {
     explicit ImageProjection(const SensorModel& sensor) {
         constexpr double kDegToRad = M_PI / 180.0;

@@ -42,7 +42,8 @@ struct CoarseBlock {
 }  // namespace
 
 BlockCounts IntegrateScan(const PreparedScan& scan, const SensorModel& sensor,
-                          const VolumeConfig& config, const BeamCone& cone, Grids* grids) {
+                          const VolumeConfig& config, const BeamCone& cone, Grids* grids,
+                          const Shortcuts& shortcuts) {
     BlockCounts counts;
     const double vs = config.voxel_size_m;
     const double trunc = config.TruncationM();
@@ -75,14 +76,15 @@ BlockCounts IntegrateScan(const PreparedScan& scan, const SensorModel& sensor,
     const Eigen::Isometry3f T_sonar_world = scan.T_world_sonar.inverse().cast<float>();
     const float radius = static_cast<float>(0.5 * std::sqrt(3.0) * block_m);
     const ImageProjection projection(sensor);
-    const BlockClassifier classifier(scan, sensor, config, cone, projection, range_far_m);
-    const BlockUpdater updater(scan, sensor, config, classifier, projection, range_far_m);
+    const BlockClassifier classifier(scan, sensor, config, cone, projection, range_far_m,
+                                     shortcuts);
+    const BlockUpdater updater(scan, sensor, config, classifier, projection, range_far_m,
+                               shortcuts);
 
     // Classify the blocks in parallel (read-only), then create the leaves serially.
     const Eigen::Vector3i n_blocks = b_hi - b_lo + Eigen::Vector3i::Ones();
     const size_t block_count = static_cast<size_t>(n_blocks.prod());
-    std::vector<Region> regions(block_count, Region::kSkip);
-    std::vector<float> free_dl(block_count, 0.0f);
+    std::vector<BallClass> balls(block_count);
     const auto block_origin = [&](size_t b) {
         const int bx = b_lo.x() + static_cast<int>(b / (n_blocks.y() * n_blocks.z()));
         const int by = b_lo.y() + static_cast<int>((b / n_blocks.z()) % n_blocks.y());
@@ -96,28 +98,31 @@ BlockCounts IntegrateScan(const PreparedScan& scan, const SensorModel& sensor,
                               const Eigen::Vector3f c_world =
                                   static_cast<float>(vs) *
                                   (Eigen::Vector3f(o.x(), o.y(), o.z()).array() + 3.5f).matrix();
-                              regions[b] =
-                                  classifier.Classify(T_sonar_world * c_world, radius, &free_dl[b]);
+                              balls[b] = classifier.Classify(T_sonar_world * c_world, radius);
                           }
                       });
     std::vector<FineBlock> fine;
     std::vector<CoarseBlock> coarse;
+    // Blocks without TSDF data that no surface of this scan reaches read these two leaves
+    // (weight 0: VoxelUpdate::Apply writes neither) instead of allocating leaves to drop again.
+    LeafT no_tsdf(Coord(0), static_cast<float>(trunc), false), no_weight(Coord(0), 0.0f, false);
     auto tsdf_acc = grids->tsdf->getAccessor();
     auto weight_acc = grids->weight->getAccessor();
     auto occ_acc = grids->occupancy->getAccessor();
     for (size_t b = 0; b < block_count; ++b) {
-        const Region region = regions[b];
-        if (region == Region::kSkip) continue;
+        const BallClass& ball = balls[b];
+        if (ball.region == Region::kSkip) continue;
         const Coord origin = block_origin(b);
         const bool has_tsdf = tsdf_acc.probeConstLeaf(origin) != nullptr;
-        if (region == Region::kFree && !has_tsdf && config.carve == CarveMode::kCoarse) {
-            coarse.push_back({origin, free_dl[b]});
+        if (ball.region == Region::kFree && !has_tsdf && config.carve == CarveMode::kCoarse) {
+            coarse.push_back({origin, ball.free_dl});
             continue;
         }
-        const BlockLeaves leaves{tsdf_acc.touchLeaf(origin), weight_acc.touchLeaf(origin),
+        const bool tsdf = has_tsdf || ball.tsdf_reach;
+        const BlockLeaves leaves{tsdf ? tsdf_acc.touchLeaf(origin) : &no_tsdf,
+                                 tsdf ? weight_acc.touchLeaf(origin) : &no_weight,
                                  occ_acc.touchLeaf(origin)};
-        fine.push_back({origin, leaves, config.carve == CarveMode::kFine ? Region::kMixed : region,
-                        free_dl[b]});
+        fine.push_back({origin, leaves, ball});
     }
 
     // Fine blocks in parallel: each task writes only its own three leaves.
@@ -131,7 +136,7 @@ BlockCounts IntegrateScan(const PreparedScan& scan, const SensorModel& sensor,
     for (size_t i = 0; i < fine.size(); ++i) {
         counts.voxels_updated += changed[i];
         // A block that received no TSDF data goes back to nothing: no empty leaves kept.
-        if (fine[i].leaves.weight->isEmpty()) {
+        if (fine[i].leaves.weight != &no_weight && fine[i].leaves.weight->isEmpty()) {
             tsdf_acc.addTile(1, fine[i].origin, static_cast<float>(trunc), false);
             weight_acc.addTile(1, fine[i].origin, 0.0f, false);
         }

@@ -5,6 +5,7 @@
 
 #include "core/sensor_model.hpp"
 #include "volume/beam_cone.hpp"
+#include "volume/block_classifier.hpp"
 #include "volume/prepared_scan.hpp"
 #include "volume/volume_config.hpp"
 
@@ -20,7 +21,9 @@ struct BlockCounts {
 
 // Parallel over blocks in the calling TBB arena. Leaves are created serially first; each
 // parallel task then writes only the leaves of its own block, so no tree is shared for writing.
+// `shortcuts` (volume/block_classifier.hpp) change the work, not the grids.
 BlockCounts IntegrateScan(const PreparedScan& scan, const SensorModel& sensor,
-                          const VolumeConfig& config, const BeamCone& cone, Grids* grids);
+                          const VolumeConfig& config, const BeamCone& cone, Grids* grids,
+                          const Shortcuts& shortcuts = {});
 
 }  // namespace sonarmap::volume
