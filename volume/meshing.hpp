@@ -21,7 +21,13 @@ namespace sonarmap::volume {
 struct MeshOptions {
     double min_weight = 0.5;          // TSDF weight every cell corner needs
     bool gate_occupancy = true;       // require occupancy support (Eq. above)
-    double min_log_odds = 0.0;        // p = 0.5
+    // A cell is dropped only when the occupancy calls every corner free: below -1.0 (p < 0.27),
+    // the integration's own "free" (VolumeConfig::decay_below_log_odds), i.e. seen through by
+    // about two more misses than hits. Real surfaces seen at grazing incidence hover just below
+    // p = 0.5 (cone hits are spread thin, neighbouring beams pass by as misses): a gate at 0
+    // dropped them (300 scans, ground-truth poses: pier completeness 94.3 -> 96.2 %, cavern
+    // 95.5 -> 96.1 %, same accuracy; container ghost survival 65.5 -> 66.3 %).
+    double min_log_odds = -1.0;
     double confidence_weight = 10.0;  // W_c of Eq. (6)
     // Only this world box (min, max corners), e.g. around the sonar for raycast validation.
     std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> region;
