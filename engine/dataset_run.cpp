@@ -1,6 +1,7 @@
 #include "engine/dataset_run.hpp"
 
 #include <algorithm>
+#include <future>
 
 namespace sonarmap::engine {
 
@@ -39,6 +40,12 @@ Status RunDataset(const io::Dataset& dataset, Pipeline* pipeline, const DatasetP
     }
 
     const size_t n = max_scans > 0 ? std::min(max_scans, dataset.ScanCount()) : dataset.ScanCount();
+    // Scan i + 1 is read and decoded on another thread while scan i is pushed (the dataset's
+    // readers are const and hold no shared state).
+    const auto load = [&dataset](size_t i) {
+        return std::async(std::launch::async, [&dataset, i] { return dataset.LoadScan(i); });
+    };
+    std::future<Result<Scan>> next_scan = load(0);
     size_t next_prior = 0, next_depth = 0;
     for (size_t i = 0; i < n; ++i) {
         const double stamp_s = dataset.scans()[i].stamp_s;
@@ -55,7 +62,8 @@ Status RunDataset(const io::Dataset& dataset, Pipeline* pipeline, const DatasetP
                 pipeline->PushDepth(depth[next_depth].stamp_s, depth[next_depth].depth_m));
             ++next_depth;
         }
-        Result<Scan> scan = dataset.LoadScan(i);
+        Result<Scan> scan = next_scan.get();
+        if (i + 1 < n) next_scan = load(i + 1);
         if (!scan.ok()) return scan.status();
         const Result<PipelineStep> step = pipeline->PushScan(std::move(scan).value());
         if (!step.ok()) return step.status();

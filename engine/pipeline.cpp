@@ -1,8 +1,10 @@
 #include "engine/pipeline.hpp"
 
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
 
 #include "engine/scan_checks.hpp"
 #include "engine/sensor_aiding.hpp"
@@ -64,9 +66,16 @@ struct Pipeline::Impl {
         if (log) log(level, message);
     }
 
-    // C_k T_odo(t) with C_k the correction of the last keyframe (engine/loop_graph.hpp).
+    // The keyframes the graph is fed: the odometry's, or with background_graph its own copies.
+    const std::vector<frontend::Keyframe>& GraphKeyframes() const {
+        return config.background_graph ? graph_keyframes : odometry->keyframes();
+    }
+
+    // C_k T_odo(t) with C_k the correction of the graph's last keyframe (engine/loop_graph.hpp).
+    // Reads the graph: not while a background update is in flight (WaitGraph first).
     Eigen::Isometry3d Corrected(const Eigen::Isometry3d& T_world_sonar_odometry) const {
-        const std::vector<frontend::Keyframe>& keyframes = odometry->keyframes();
+        assert(!pending.valid());
+        const std::vector<frontend::Keyframe>& keyframes = GraphKeyframes();
         if (keyframes.empty() || graph.KeyframeCount() != keyframes.size()) {
             return T_world_sonar_odometry;
         }
@@ -93,7 +102,11 @@ struct Pipeline::Impl {
     // The newest keyframe into the graph (loops searched and verified for it).
     Result<KeyframeUpdate> JoinGraph(const std::string& name,
                                      const std::optional<double>& z_world_m) {
-        Result<KeyframeUpdate> update = graph.AddKeyframe(odometry->keyframes(), z_world_m);
+        return Joined(name, graph.AddKeyframe(odometry->keyframes(), z_world_m));
+    }
+
+    // What a graph update did, logged (on the caller's thread) and counted.
+    Result<KeyframeUpdate> Joined(const std::string& name, Result<KeyframeUpdate> update) {
         if (!update.ok()) return Named(name, update.status());
         for (const backend::LoopCandidate& c : update->candidates) {
             if (!c.accepted) continue;
@@ -108,6 +121,53 @@ struct Pipeline::Impl {
         return update;
     }
 
+    // PipelineConfig::background_graph. Waits for the graph update in flight, if any; const so
+    // that the read-only queries can see the graph, the update itself is handled by Flush().
+    void WaitGraph() const {
+        if (!pending.valid()) return;
+        const Clock::time_point start = Clock::now();
+        pending_update.emplace(pending.get());
+        summary.graph_wait_s += Since(start);
+    }
+
+    // The finished graph update (WaitGraph) counted and logged, then the scans held for it
+    // fused at its correction, as they would have been without background_graph.
+    Status Flush() {
+        WaitGraph();
+        if (pending_update) {
+            Result<KeyframeUpdate> update = Joined(pending_name, std::move(*pending_update));
+            pending_update.reset();
+            if (!update.ok()) return update.status();
+        }
+        std::vector<HeldScan> scans = std::move(held);
+        held.clear();
+        for (HeldScan& h : scans) {
+            h.step.T_world_sonar = Corrected(h.step.T_world_sonar_odometry);
+            SONARMAP_RETURN_IF_ERROR(Integrate(h.scan, h.name, &h.step));
+        }
+        reported_correction = Corrected(Eigen::Isometry3d::Identity());
+        return Status::Ok();
+    }
+
+    // The newest keyframe's graph update started on another thread (background_graph; the
+    // previous one flushed first). The graph reads only its own copies of the keyframes.
+    void StartGraph(const std::string& name, const std::optional<double>& z_world_m) {
+        graph_keyframes.push_back(odometry->keyframes().back());
+        pending_name = name;
+        pending = std::async(std::launch::async, [this, z_world_m] {
+            return graph.AddKeyframe(graph_keyframes, z_world_m);
+        });
+    }
+
+    // PipelineConfig::volume_scan_stride: the keyframe that opens a submap and every stride-th
+    // scan after it (before the first keyframe, every scan).
+    bool FusesScan(size_t scan_index, int keyframe_index) const {
+        if (config.volume_scan_stride <= 1 || keyframe_index < 0) return true;
+        const size_t first = static_cast<size_t>(
+            odometry->keyframes()[static_cast<size_t>(keyframe_index)].scan_index);
+        return (scan_index - first) % static_cast<size_t>(config.volume_scan_stride) == 0;
+    }
+
     // The scan into the volume at step->T_world_sonar, submap step->keyframe_index.
     Status Integrate(const Scan& scan, const std::string& name, PipelineStep* step) {
         if (!volume) return Status::Ok();
@@ -118,6 +178,10 @@ struct Pipeline::Impl {
                                             " has points but no range image: the odometry uses "
                                             "it, the volume does not (nor later such scans)");
             }
+            return Status::Ok();
+        }
+        if (!FusesScan(step->scan_index, step->keyframe_index)) {
+            ++summary.strided_out_scans;
             return Status::Ok();
         }
         const Clock::time_point start = Clock::now();
@@ -139,6 +203,13 @@ struct Pipeline::Impl {
         return Status::Ok();
     }
 
+    // A scan waiting for its submap's graph update (background_graph).
+    struct HeldScan {
+        Scan scan;
+        std::string name;
+        PipelineStep step;
+    };
+
     PipelineConfig config;
     bool unfused_scans = false;  // stored by defer_volume, not fused yet
     frontend::OdometryConfig odometry_config;
@@ -148,11 +219,20 @@ struct Pipeline::Impl {
     std::optional<volume::SonarVolume> volume;
     Trajectory T_world_sonar_odometry;
     std::optional<double> previous_stamp_s;
-    PipelineSummary summary;
+    mutable PipelineSummary summary;  // graph_wait_s counted by WaitGraph()
     size_t iterations = 0;
     double points = 0.0;
     bool warned_points_only = false;
     LogCallback log;
+    // background_graph: the graph's keyframes, the update in flight (declared after what it
+    // uses, so that it is joined first on destruction), its result once waited for, and the
+    // scans of its submap.
+    std::vector<frontend::Keyframe> graph_keyframes;
+    std::string pending_name;
+    mutable std::future<Result<KeyframeUpdate>> pending;
+    mutable std::optional<Result<KeyframeUpdate>> pending_update;
+    std::vector<HeldScan> held;
+    Eigen::Isometry3d reported_correction = Eigen::Isometry3d::Identity();  // of the last flush
 };
 
 Result<Pipeline> Pipeline::Create(const PipelineConfig& config) {
@@ -229,10 +309,20 @@ Result<PipelineStep> Pipeline::PushScan(Scan scan) {
     step.keyframe = odometry->keyframe;
     step.keyframe_index = static_cast<int>(s.odometry->keyframes().size()) - 1;
 
-    // 2. A keyframe joins the graph: loops for it, an optimisation per accepted loop.
+    // 2. A keyframe joins the graph: loops for it, an optimisation per accepted loop. In the
+    // background (PipelineConfig::background_graph) the scans wait for their submap's update.
+    const std::optional<double> z_world_m = use_depth ? aiding.z_world_depth_m : std::nullopt;
+    if (s.config.background_graph) {
+        if (odometry->keyframe) {
+            SONARMAP_RETURN_IF_ERROR(s.Flush());
+            s.StartGraph(name, z_world_m);
+        }
+        step.T_world_sonar = s.reported_correction * odometry->T_world_sonar;
+        s.held.push_back({std::move(scan), name, step});
+        return step;
+    }
     if (odometry->keyframe) {
-        const Result<KeyframeUpdate> update =
-            s.JoinGraph(name, use_depth ? aiding.z_world_depth_m : std::nullopt);
+        const Result<KeyframeUpdate> update = s.JoinGraph(name, z_world_m);
         if (!update.ok()) return update.status();
         step.loop_candidates = static_cast<int>(update->candidates.size());
         step.loops_accepted = update->accepted;
@@ -249,6 +339,7 @@ Result<PipelineStep> Pipeline::PushScan(Scan scan) {
 
 Status Pipeline::UpdateVolume() {
     Impl& s = *impl_;
+    if (s.config.background_graph) SONARMAP_RETURN_IF_ERROR(s.Flush());
     if (!s.volume) return Status::Ok();
     const std::vector<Eigen::Isometry3d>& T_world_keyframe = s.graph.T_world_keyframe();
     // A submap moved by less than a tenth of a voxel (or 0.05 deg, 1.3 cm at 15 m) cannot
@@ -285,6 +376,7 @@ Status Pipeline::Finish() {
     Impl& s = *impl_;
     if (s.summary.finished) return InvalidArgument("Finish() was already called");
     if (s.T_world_sonar_odometry.empty()) return InvalidArgument("no scans: nothing to finish");
+    if (s.config.background_graph) SONARMAP_RETURN_IF_ERROR(s.Flush());
     SONARMAP_RETURN_IF_ERROR(s.graph.Optimize());
     s.summary.optimizations = s.graph.optimizations();
     s.summary.optimize_s = s.graph.optimize_s();
@@ -298,11 +390,13 @@ size_t Pipeline::ScanCount() const { return impl_->T_world_sonar_odometry.size()
 
 std::optional<Eigen::Isometry3d> Pipeline::CurrentPose() const {
     if (impl_->T_world_sonar_odometry.empty()) return std::nullopt;
+    impl_->WaitGraph();
     return impl_->Corrected(impl_->T_world_sonar_odometry.poses().back().pose);
 }
 
 Trajectory Pipeline::CorrectedTrajectory() const {
     if (impl_->T_world_sonar_odometry.empty()) return {};
+    impl_->WaitGraph();
     Result<Trajectory> corrected = CorrectScanPoses(impl_->T_world_sonar_odometry, keyframes(),
                                                     impl_->graph.T_world_keyframe());
     // The inputs are the pipeline's own, consistent by construction.
@@ -318,10 +412,12 @@ const std::vector<frontend::Keyframe>& Pipeline::keyframes() const {
 }
 
 std::vector<Eigen::Isometry3d> Pipeline::KeyframePoses() const {
+    impl_->WaitGraph();
     return impl_->graph.T_world_keyframe();
 }
 
 const std::vector<backend::LoopCandidate>& Pipeline::LoopCandidates() const {
+    impl_->WaitGraph();
     return impl_->graph.candidates();
 }
 
@@ -338,7 +434,14 @@ const volume::SonarVolume* Pipeline::volume() const {
 }
 
 PipelineSummary Pipeline::Summary() const {
+    impl_->WaitGraph();
     PipelineSummary summary = impl_->summary;
+    const LoopGraph& graph = impl_->graph;  // as far as it has got, background or not
+    summary.loop_candidates = graph.candidates().size();
+    summary.loops_accepted = graph.accepted();
+    summary.optimizations = graph.optimizations();
+    summary.search_verify_s = graph.search_verify_s();
+    summary.optimize_s = graph.optimize_s();
     if (impl_->volume) {
         const volume::VolumeStats stats = impl_->volume->Stats();
         summary.volume_memory_bytes = stats.grid_memory_bytes + stats.stored_scan_bytes;

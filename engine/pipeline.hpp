@@ -24,6 +24,12 @@
 // corrections of the keyframes around each scan (engine/loop_graph.hpp); with keyframes 1 m apart
 // the two differ by a fraction of the correction between neighbouring keyframes.
 //
+// Offline, PipelineConfig::background_graph runs each keyframe's loop search and optimisation
+// on another thread while the odometry registers the scans after it (the odometry does not
+// depend on the graph); the scans of a submap wait for their keyframe's update and are then
+// fused exactly as without it, so results are the same, and the loop search no longer adds to
+// the wall time when a core is free for it.
+//
 // Not thread-safe: one caller at a time. Errors are values; the pipeline never prints, it
 // logs through the callback set with SetLogCallback.
 #pragma once
@@ -63,7 +69,7 @@ struct PipelineStep {
     bool fallback = false;
     bool keyframe = false;
     int keyframe_index = -1;  // the submap the scan went into (-1: none yet)
-    int loop_candidates = 0;  // tried for this keyframe
+    int loop_candidates = 0;  // tried for this keyframe (0 with PipelineConfig::background_graph)
     int loops_accepted = 0;
     bool integrated = false;  // into the volume (scans without a range image are not)
     int suppressed_multipath = 0;
@@ -75,6 +81,7 @@ struct PipelineSummary {
     int loops_accepted = 0;
     int optimizations = 0;
     size_t integrated_scans = 0;
+    size_t strided_out_scans = 0;  // not fused: PipelineConfig::volume_scan_stride
     size_t volume_rebuilds = 0;
     size_t suppressed_multipath = 0;
     // Stage times (steady clock, seconds, summed over the run). odometry.odometry_s holds the
@@ -82,8 +89,11 @@ struct PipelineSummary {
     double preprocess_s = 0.0;
     double search_verify_s = 0.0;  // loop search and verification (one call in the backend)
     double optimize_s = 0.0;
-    double integrate_s = 0.0;        // online integration and rebuilds
-    double mesh_s = 0.0;             // the last ExtractMesh()
+    double integrate_s = 0.0;  // online integration and rebuilds
+    double mesh_s = 0.0;       // the last ExtractMesh()
+    // With PipelineConfig::background_graph: time the caller's thread waited for the graph
+    // (the rest of search_verify_s and optimize_s ran alongside the odometry).
+    double graph_wait_s = 0.0;
     size_t volume_memory_bytes = 0;  // grids and stored scans
     bool finished = false;
 };
@@ -95,6 +105,7 @@ struct SaveOptions {
     // the odometry and of the corrected trajectory (engine/trajectory_metrics.hpp).
     const Trajectory* T_world_sonar_truth = nullptr;
     double wall_s = 0.0;  // the caller's total time, for the real-time factor (0: not given)
+    double cpu_s = 0.0;   // the process's CPU time (all threads) over the same span (0: not given)
     // Where the world frame is on Earth (borrowed, may be null): report.json's "origin" and a
     // sidecar mesh.georef.json next to mesh.ply (engine/georef.hpp).
     const GeoOrigin* origin = nullptr;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
 
 #include "core/trajectory.hpp"
 
@@ -45,6 +46,10 @@ bool PipelineConfig::IsValid(std::string* why) const {
         problem = "odometry: " + problem;
     } else if (!EffectiveGraph().IsValid(&problem)) {
         // The message names the part already.
+    } else if (background_graph && update_volume_on_loop) {
+        problem = "background_graph cannot update the volume on every loop (update_volume_on_loop)";
+    } else if (volume_scan_stride < 1) {
+        problem = "volume_scan_stride must be >= 1, got " + std::to_string(volume_scan_stride);
     } else if (volume && !EffectiveVolume().IsValid(&problem)) {
         problem = "volume: " + problem;
     }
@@ -141,6 +146,8 @@ Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
             ok = Scalar(value, &config.volume);
         } else if (key == "voxel_size_m") {
             ok = Scalar(value, &config.volume_config.voxel_size_m);
+        } else if (key == "volume_scan_stride") {
+            ok = Scalar(value, &config.volume_scan_stride);
         } else if (key == "z_surface_m") {
             ok = Scalar(value, &config.z_surface_m);
         } else if (key == "T_sonar_camera") {

@@ -44,6 +44,20 @@ struct PipelineConfig {
     // grids either way). The mesh stays empty until Finish() (or an UpdateVolume() call).
     // `sonarmap map` turns it on; an embedded, online pipeline leaves it off.
     bool defer_volume = false;
+    // Runs each keyframe's graph update (loop search, verification, optimisation) on another
+    // thread while the odometry registers the scans after it; a keyframe's scans wait for its
+    // update and are then fused at its correction, so the trajectory, the loops and the map are
+    // the ones the pipeline gives without it. What changes is when: PushScan reports
+    // T_world_sonar corrected as of the previous keyframe's update (0 loop candidates and loops
+    // accepted on the step), the scans join the volume at the next keyframe, and logs come at the
+    // next keyframe. The read-only queries (CurrentPose, CorrectedTrajectory, Summary, ...) wait
+    // for the update in flight. Not with update_volume_on_loop. `sonarmap map` turns it on.
+    bool background_graph = false;
+    // Fuses every volume_scan_stride-th scan of a submap, counted from the keyframe that opens
+    // it (always fused: its pose anchors the submap); the scans between still feed the odometry
+    // and the trajectory. 1 = every scan. At 5 Hz and ~0.3 m/s consecutive scans are ~6 cm
+    // apart, under a voxel, and integration is most of `sonarmap map`'s time (docs/volume.md).
+    int volume_scan_stride = 1;
 
     // Applies the switches above to the sub-configs.
     frontend::OdometryConfig EffectiveOdometry() const;
@@ -58,7 +72,7 @@ const char* MapModeName(MapMode mode);
 
 // Reads a pipeline configuration file (YAML; every key optional, defaults as above):
 //   mode: sonar | fusion          depth: false       loops: true        volume: true
-//   voxel_size_m: 0.10            z_surface_m: 0.0
+//   voxel_size_m: 0.10            z_surface_m: 0.0       volume_scan_stride: 1
 //   T_sonar_camera: [tx, ty, tz, qx, qy, qz, qw]      (metres; quaternion x y z w)
 //   sensor: {width: 256, height: 64, fov_horizontal_deg: 90, fov_vertical_deg: 40,
 //            range_min_m: 0.3, range_max_m: 15, rate_hz: 5}

@@ -52,6 +52,8 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
     report["loops_accepted"] = s.loops_accepted;
     report["optimizations"] = s.optimizations;
     report["volume"] = {{"integrated_scans", s.integrated_scans},
+                        {"scan_stride", config.volume_scan_stride},
+                        {"strided_out_scans", s.strided_out_scans},
                         {"rebuilds", s.volume_rebuilds},
                         {"suppressed_multipath", s.suppressed_multipath},
                         {"memory_bytes", s.volume_memory_bytes}};
@@ -61,7 +63,9 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
                            {"optimization", s.optimize_s},
                            {"integration", s.integrate_s},
                            {"meshing", s.mesh_s},
-                           {"total", options.wall_s}};
+                           {"graph_wait", s.graph_wait_s},
+                           {"total", options.wall_s},
+                           {"total_cpu", options.cpu_s}};
     const Trajectory& odometry = OdometryTrajectory();
     const double duration_s = odometry.size() > 1 ? odometry.EndS() - odometry.StartS() : 0.0;
     report["real_time_factor"] = options.wall_s > 0.0 ? duration_s / options.wall_s : 0.0;

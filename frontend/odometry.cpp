@@ -23,6 +23,7 @@ Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
                    const Eigen::Isometry3d& T_world_sonar_first)
     : config_(config),
       sensor_(sensor),
+      directions_(PixelDirections(sensor)),
       T_world_sonar_first_(T_world_sonar_first),
       map_(config.map.voxel_size_m, config.map.max_distance_m, config.map.max_points_per_voxel,
            config.registration.point_to_plane),
@@ -55,7 +56,8 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
     }
     OdometryStep step;
     const auto preprocess_start = std::chrono::steady_clock::now();
-    const std::vector<Eigen::Vector3d> points = Preprocess(scan, sensor_, config_.preprocess);
+    const std::vector<Eigen::Vector3d> points =
+        Preprocess(scan, sensor_, directions_, config_.preprocess);
     step.preprocess_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - preprocess_start).count();
     step.points = static_cast<int>(points.size());

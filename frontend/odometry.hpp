@@ -63,6 +63,7 @@ class Odometry {
 
     OdometryConfig config_;
     SensorModel sensor_;
+    std::vector<Eigen::Vector3d> directions_;  // PixelDirections(sensor_)
     Eigen::Isometry3d T_world_sonar_first_;
     VoxelHashMap map_;
     AdaptiveThreshold threshold_;

@@ -14,16 +14,31 @@ bool InRange(double range_m, const PreprocessConfig& config) {
 
 }  // namespace
 
+std::vector<Eigen::Vector3d> PixelDirections(const SensorModel& sensor) {
+    std::vector<Eigen::Vector3d> directions;
+    directions.reserve(static_cast<size_t>(sensor.width) * static_cast<size_t>(sensor.height));
+    for (int py = 0; py < sensor.height; ++py) {
+        for (int px = 0; px < sensor.width; ++px) directions.push_back(sensor.Direction(px, py));
+    }
+    return directions;
+}
+
+std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sensor,
+                                        const PreprocessConfig& config) {
+    return Preprocess(scan, sensor, {}, config);
+}
+
 // Neighbourhood test: pixel (px, py) with range r survives when at least min_neighbours of its
 // 8 neighbours q hold a return with |r_q - r| <= tol_m + tol_ratio * r.
 std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sensor,
+                                        const std::vector<Eigen::Vector3d>& directions,
                                         const PreprocessConfig& config) {
     std::vector<Eigen::Vector3d> points;
     if (!scan.range.empty()) {
         const RangeImage& image = scan.range;
         points.reserve(image.range_m.size() / 2);
-        // Directions are the same for every scan of a sensor, but computing them here keeps the
-        // function stateless; the cost is ~2 trig pairs per return.
+        // p = r d(px, py) (SensorModel::PixelToPoint), d from the table when it fits the image.
+        const bool tabulated = directions.size() == static_cast<size_t>(image.width) * image.height;
         for (int py = 0; py < image.height; ++py) {
             for (int px = 0; px < image.width; ++px) {
                 const double r = image.at(px, py);
@@ -42,7 +57,9 @@ std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sen
                     }
                 }
                 if (neighbours < config.min_neighbours) continue;
-                points.push_back(sensor.PixelToPoint(px, py, r));
+                points.push_back(tabulated
+                                     ? r * directions[static_cast<size_t>(py) * image.width + px]
+                                     : sensor.PixelToPoint(px, py, r));
             }
         }
         return points;

@@ -18,6 +18,16 @@ namespace sonarmap::frontend {
 std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sensor,
                                         const PreprocessConfig& config);
 
+// The unit direction of every pixel of `sensor`'s range image, row-major
+// (SensorModel::Direction(px, py)): what Preprocess computes per return, once per sensor.
+std::vector<Eigen::Vector3d> PixelDirections(const SensorModel& sensor);
+
+// As above with `directions` = PixelDirections(sensor) (borrowed): the same points, without two
+// sine-cosine pairs per return.
+std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sensor,
+                                        const std::vector<Eigen::Vector3d>& directions,
+                                        const PreprocessConfig& config);
+
 // One point per cell of a `voxel_m` grid (the first one seen), in input order.
 std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
                                              double voxel_m);

@@ -1,7 +1,7 @@
 // sonarmap map DATASET|FILE.sonar --out DIR [--mode sonar|fusion] [--depth on|off] [--config
 // FILE.yaml]
 //              [--voxel-m V] [--no-loops] [--no-volume] [--origin LAT,LON,ALT [--heading-deg H]]
-//              [--no-render] [--quiet]
+//              [--volume-stride N] [--no-render] [--quiet]
 // The dataset pushed through engine::Pipeline (engine/dataset_run.hpp), the same code an
 // embedded pipeline runs online: odometry (sonar: constant-velocity prior; fusion: VIO prior),
 // loop closure and the pose graph over keyframes, the volume in keyframe submaps that follow the
@@ -12,6 +12,7 @@
 // converted into DIR/dataset (as `sonarmap convert` does), which is then mapped.
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <optional>
 #include <string>
@@ -42,6 +43,7 @@ struct MapArgs {
     std::string origin;       // LAT,LON,ALT of world (0, 0, 0); empty: not georeferenced
     std::string heading_deg;  // of world +x, clockwise from north; empty: unknown
     bool no_render = false;
+    int volume_stride = 1;  // engine::PipelineConfig::volume_scan_stride
 };
 
 int Fail(const Status& status) {
@@ -55,6 +57,7 @@ double Since(std::chrono::steady_clock::time_point start) {
 
 int RunMap(const MapArgs& args) {
     const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpu_start = std::clock();  // process CPU time, all threads
     const Result<std::optional<engine::GeoOrigin>> origin =
         engine::GeoOriginFromArgs(args.origin, args.heading_deg);
     if (!origin.ok()) return Fail(origin.status());
@@ -70,6 +73,8 @@ int RunMap(const MapArgs& args) {
     config.volume = !args.no_volume;
     config.volume_config.voxel_size_m = args.voxel_m;
     config.defer_volume = true;  // offline: the dive is fused once, at Finish's final poses
+    config.volume_scan_stride = args.volume_stride;
+    config.background_graph = true;  // loop search alongside the odometry: same results, sooner
     // A .sonar recording is converted into OUT/dataset first, then mapped like any dataset.
     std::string dataset_dir = args.dataset;
     if (IsSonarFile(args.dataset)) {
@@ -105,15 +110,16 @@ int RunMap(const MapArgs& args) {
         save.T_world_sonar_truth = &*truth;
     }
     save.wall_s = Since(start);  // mapping and the final optimisation; not meshing or writing
+    save.cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
     const Status saved = pipeline->Save(args.out_dir, save);
     if (!saved.ok()) return Fail(saved);
 
     const engine::PipelineSummary s = pipeline->Summary();
     const Trajectory& odometry = pipeline->OdometryTrajectory();
     const double duration_s = odometry.size() > 1 ? odometry.EndS() - odometry.StartS() : 0.0;
-    std::printf("mapped %zu scans (%zu keyframes) in %.1f s (%.1fx real time)\n", s.odometry.scans,
-                s.odometry.keyframes, save.wall_s,
-                save.wall_s > 0.0 ? duration_s / save.wall_s : 0.0);
+    std::printf("mapped %zu scans (%zu keyframes) in %.1f s (%.1fx real time, %.1f s CPU)\n",
+                s.odometry.scans, s.odometry.keyframes, save.wall_s,
+                save.wall_s > 0.0 ? duration_s / save.wall_s : 0.0, save.cpu_s);
     std::printf("  loops: %zu candidates, %d accepted; %d optimisations\n", s.loop_candidates,
                 s.loops_accepted, s.optimizations);
     if (truth) {
@@ -159,6 +165,10 @@ void AddMapCommand(CLI::App& app, CommandList* commands) {
         ->capture_default_str();
     sub->add_flag("--no-loops", args->no_loops, "Odometry and graph without loop closure");
     sub->add_flag("--no-volume", args->no_volume, "Trajectory only: no mesh or map");
+    sub->add_option("--volume-stride", args->volume_stride,
+                    "Fuse each keyframe and every N-th scan after it into the volume (1 = all)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
     AddGeoOriginOptions(sub, &args->origin, &args->heading_deg);
     sub->add_flag("--no-render", args->no_render,
                   "No pictures (render_*.png, as `sonarmap render` draws them)");

@@ -9,6 +9,8 @@
 #include <limits>
 
 #include "engine/dataset_run.hpp"
+#include "engine/mesh_metrics.hpp"
+#include "engine/trajectory_metrics.hpp"
 #include "io/dataset.hpp"
 #include "sim/simulate.hpp"
 
@@ -195,6 +197,127 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
         EXPECT_TRUE(fs::exists(out / file)) << file;
     }
     fs::remove_all(out);
+}
+
+// PipelineConfig::volume_scan_stride: the odometry and the graph see every scan; the volume
+// fuses each keyframe (the anchor of its submap) and every stride-th scan after it, and the map
+// stays as accurate and nearly as complete as with every scan.
+TEST_F(PipelineTest, VolumeScanStrideFusesTheKeyframesAndEveryNthScan) {
+    ASSERT_NE(offline_, nullptr);
+    const auto dataset = io::Dataset::Open(dir_->string());
+    ASSERT_TRUE(dataset.ok());
+    constexpr int kStride = 3;
+    PipelineConfig config = FusionConfig(*dataset);
+    config.volume = true;
+    config.volume_config.voxel_size_m = 0.2;
+    config.defer_volume = true;
+    config.volume_scan_stride = kStride;
+    auto strided = Pipeline::Create(config);
+    ASSERT_TRUE(strided.ok()) << strided.status().ToString();
+    ASSERT_TRUE(RunDataset(*dataset, &*strided).ok());
+    ASSERT_TRUE(strided->Finish().ok());
+
+    // The fused scans are exactly the keyframes and every kStride-th scan after each.
+    const std::vector<frontend::Keyframe>& keyframes = strided->keyframes();
+    ASSERT_FALSE(keyframes.empty());
+    ASSERT_EQ(keyframes.front().scan_index, 0);
+    size_t expected = 0;
+    size_t k = 0;
+    for (size_t i = 0; i < dataset->ScanCount(); ++i) {
+        while (k + 1 < keyframes.size() && static_cast<size_t>(keyframes[k + 1].scan_index) <= i) {
+            ++k;
+        }
+        if ((i - static_cast<size_t>(keyframes[k].scan_index)) % kStride == 0) ++expected;
+    }
+    const PipelineSummary summary = strided->Summary();
+    EXPECT_EQ(summary.integrated_scans, expected);
+    EXPECT_EQ(summary.integrated_scans + summary.strided_out_scans, dataset->ScanCount());
+    EXPECT_LT(summary.integrated_scans, dataset->ScanCount() / 2);
+    // Every keyframe still anchors its submap, at its optimised pose.
+    const std::vector<Eigen::Isometry3d> poses = strided->KeyframePoses();
+    ASSERT_EQ(strided->volume()->SubmapIds().size(), keyframes.size());
+    for (const int id : strided->volume()->SubmapIds()) {
+        const auto anchor = strided->volume()->SubmapPose(id);
+        ASSERT_TRUE(anchor.ok());
+        EXPECT_LE((anchor->translation() - poses[id].translation()).norm(), 0.1 * 0.2);
+    }
+    // The trajectory does not depend on the volume.
+    EXPECT_EQ(strided->Summary().loops_accepted, offline_->Summary().loops_accepted);
+    const Trajectory a = offline_->CorrectedTrajectory();
+    const Trajectory b = strided->CorrectedTrajectory();
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(a[i].pose.isApprox(b[i].pose, 0.0));
+
+    // The map against the truth (both meshes moved by the trajectory's SE(3) alignment), every
+    // scan against every kStride-th.
+    const auto truth = dataset->LoadGroundTruth();
+    ASSERT_TRUE(truth.ok());
+    const auto metrics = EvaluateTrajectory(a, *truth);
+    ASSERT_TRUE(metrics.ok());
+    const auto in_truth = [&](TriangleMesh mesh) {
+        for (auto& v : mesh.vertices) {
+            v = (metrics->T_truth_estimate_aligned * v.cast<double>()).cast<float>();
+        }
+        return mesh;
+    };
+    const auto all = EvaluateMesh(in_truth(offline_->ExtractMesh()), *dataset, *truth);
+    const auto some = EvaluateMesh(in_truth(strided->ExtractMesh()), *dataset, *truth);
+    ASSERT_TRUE(all.ok() && some.ok()) << all.status().ToString() << some.status().ToString();
+    EXPECT_LE(some->mean_distance_m, all->mean_distance_m * 1.1 + 0.005);
+    EXPECT_GE(some->completeness, all->completeness - 0.03);
+}
+
+// PipelineConfig::background_graph: the graph runs alongside the odometry, and the results are
+// the ones of the pipeline without it, bit for bit.
+TEST_F(PipelineTest, BackgroundGraphGivesTheSameTrajectoryLoopsAndMap) {
+    ASSERT_NE(offline_, nullptr);
+    const auto dataset = io::Dataset::Open(dir_->string());
+    ASSERT_TRUE(dataset.ok());
+    PipelineConfig config = FusionConfig(*dataset);
+    config.volume = true;
+    config.volume_config.voxel_size_m = 0.2;
+    config.defer_volume = true;
+    config.background_graph = true;
+    auto background = Pipeline::Create(config);
+    ASSERT_TRUE(background.ok()) << background.status().ToString();
+    std::vector<std::string> log;
+    background->SetLogCallback([&log](LogLevel, const std::string& m) { log.push_back(m); });
+    ASSERT_TRUE(RunDataset(*dataset, &*background).ok());
+    // Mid-run queries wait for the update in flight.
+    EXPECT_EQ(background->KeyframePoses().size(), background->keyframes().size());
+    ASSERT_TRUE(background->Finish().ok());
+
+    EXPECT_EQ(background->Summary().loops_accepted, offline_->Summary().loops_accepted);
+    EXPECT_EQ(background->LoopCandidates().size(), offline_->LoopCandidates().size());
+    EXPECT_EQ(log.size(), log_->size()) << "every accepted loop logged, on this thread";
+    const Trajectory a = offline_->CorrectedTrajectory();
+    const Trajectory b = background->CorrectedTrajectory();
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+        ASSERT_TRUE(a[i].pose.isApprox(b[i].pose, 0.0)) << "scan " << i;
+    }
+    EXPECT_EQ(background->Summary().integrated_scans, offline_->Summary().integrated_scans);
+    const TriangleMesh mesh_a = offline_->ExtractMesh();
+    const TriangleMesh mesh_b = background->ExtractMesh();
+    ASSERT_EQ(mesh_a.vertices.size(), mesh_b.vertices.size());
+    for (size_t i = 0; i < mesh_a.vertices.size(); ++i) {
+        ASSERT_EQ(mesh_a.vertices[i], mesh_b.vertices[i]) << "vertex " << i;
+    }
+
+    config.update_volume_on_loop = true;  // needs the graph on the caller's thread
+    std::string why;
+    EXPECT_FALSE(config.IsValid(&why));
+    EXPECT_NE(why.find("background_graph"), std::string::npos) << why;
+}
+
+TEST(PipelineConfigTest, VolumeScanStrideBelowOneIsRefused) {
+    PipelineConfig config;
+    config.volume_scan_stride = 0;
+    std::string why;
+    EXPECT_FALSE(config.IsValid(&why));
+    EXPECT_NE(why.find("volume_scan_stride"), std::string::npos) << why;
+    config.volume_scan_stride = 1;
+    EXPECT_TRUE(config.IsValid(&why)) << why;
 }
 
 // A tiny synthetic stream for the error cases: a flat wall ahead.

@@ -11,6 +11,7 @@
 
 #include "engine/odometry_run.hpp"
 #include "engine/trajectory_metrics.hpp"
+#include "frontend/preprocess.hpp"
 #include "io/dataset.hpp"
 #include "sim/simulate.hpp"
 
@@ -109,6 +110,30 @@ TEST_F(OdometryRunTest, VioPriorOnADatasetWithoutOneIsAnError) {
     ASSERT_FALSE(run.ok());
     EXPECT_EQ(run.status().code(), ErrorCode::kInvalidArgument);
     EXPECT_NE(run.status().message().find("prior"), std::string::npos);
+}
+
+// The direction table Odometry keeps (PixelDirections) changes nothing but the speed.
+TEST(PreprocessTest, TabulatedDirectionsGiveTheSamePointsBitForBit) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    Scan scan;
+    scan.range = RangeImage(sensor.width, sensor.height);
+    for (int py = 0; py < sensor.height; ++py) {
+        for (int px = 0; px < sensor.width; ++px) {
+            // A tilted wall with a hole: returns, gaps and depth edges.
+            const bool hole = std::abs(px - 100) < 10 && std::abs(py - 30) < 6;
+            scan.range.at(px, py) = hole ? 0.0f : static_cast<float>(4.0 + 0.02 * px + 0.05 * py);
+        }
+    }
+    const PreprocessConfig config;
+    const std::vector<Eigen::Vector3d> plain = Preprocess(scan, sensor, config);
+    const std::vector<Eigen::Vector3d> table =
+        Preprocess(scan, sensor, PixelDirections(sensor), config);
+    ASSERT_GT(plain.size(), 10000u);
+    ASSERT_EQ(plain.size(), table.size());
+    for (size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(plain[i], table[i]) << "point " << i;
+    // A table of another sensor's size is not used.
+    const std::vector<Eigen::Vector3d> wrong(7, Eigen::Vector3d::UnitX());
+    EXPECT_EQ(Preprocess(scan, sensor, wrong, config), plain);
 }
 
 TEST(OdometryTest, EmptyAndNanScansAreSkippedWithFinitePoses) {
