@@ -12,6 +12,14 @@ inline openvdb::Index Offset(int i, int j, int k) {
     return static_cast<openvdb::Index>((i << 6) | (j << 3) | k);
 }
 
+// The first voxel of the cube-th 2^3 cube of a size^3 block at (i0, j0, k0), cubes in k-fastest
+// order (the order of the leaf's voxel offsets).
+inline openvdb::Coord CubeOrigin(int cube, int size, int i0, int j0, int k0) {
+    const int half = size / 2;
+    return {i0 + 2 * (cube / (half * half)), j0 + 2 * ((cube / half) % half),
+            k0 + 2 * (cube % half)};
+}
+
 inline int FloorToInt(float v) {  // floor for |v| < 2^31, without a branch
     const int i = static_cast<int>(v);
     return i - (static_cast<float>(i) > v ? 1 : 0);
@@ -147,9 +155,8 @@ size_t BlockUpdater::Voxels(const BlockLeaves& b, const Frame& f, int i0, int j0
     size_t changed = 0;
     Cube c;
     for (int cube = 0; cube < (size / 2) * (size / 2) * (size / 2); ++cube) {
-        const int half = size / 2;
-        ProjectCube(f, i0 + 2 * (cube / (half * half)), j0 + 2 * ((cube / half) % half),
-                    k0 + 2 * (cube % half), &c);
+        const openvdb::Coord o = CubeOrigin(cube, size, i0, j0, k0);
+        ProjectCube(f, o.x(), o.y(), o.z(), &c);
         for (int n = 0; n < 8; ++n) {
             if (c.x[n] <= 0.0f || c.d2[n] < min_d2) continue;
             const float d = c.d[n];
@@ -201,9 +208,8 @@ size_t BlockUpdater::VoxelsBehind(const BlockLeaves& b, const Frame& f, int i0, 
     size_t changed = 0;
     Cube c;
     for (int cube = 0; cube < (size / 2) * (size / 2) * (size / 2); ++cube) {
-        const int half = size / 2;
-        const int ci = i0 + 2 * (cube / (half * half)), cj = j0 + 2 * ((cube / half) % half);
-        const int ck = k0 + 2 * (cube % half);
+        const openvdb::Coord o = CubeOrigin(cube, size, i0, j0, k0);
+        const int ci = o.x(), cj = o.y(), ck = o.z();
         if (skip_clamped_) {  // the whole cube at the clamp: not even projected
             bool all = true;
             for (int n = 0; n < 8 && all; ++n) {
