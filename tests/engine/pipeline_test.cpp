@@ -63,6 +63,15 @@ class PipelineTest : public ::testing::Test {
         config.volume = false;  // the trajectory does not depend on the volume
         return ConfigForDataset(dataset, config);
     }
+    // FusionConfig with the volume at 0.2 m (fast), stored and fused once at Finish() as by
+    // `sonarmap map`.
+    static PipelineConfig DeferredVolumeConfig(const io::Dataset& dataset) {
+        PipelineConfig config = FusionConfig(dataset);
+        config.volume = true;
+        config.volume_config.voxel_size_m = 0.2;
+        config.defer_volume = true;
+        return config;
+    }
     static fs::path* dir_;
     static Pipeline* offline_;
     static std::vector<std::string>* log_;
@@ -107,10 +116,7 @@ TEST_F(PipelineTest, OnlineStreamGivesTheOfflineTrajectoryBitForBit) {
                      [](const Event& a, const Event& b) { return a.arrival_s < b.arrival_s; });
     // With the volume deferred (PipelineConfig::defer_volume): nothing fused until Finish(),
     // then the map the offline pipeline has after its re-fusion at Finish().
-    PipelineConfig online_config = FusionConfig(*dataset);
-    online_config.volume = true;
-    online_config.volume_config.voxel_size_m = 0.2;
-    online_config.defer_volume = true;
+    PipelineConfig online_config = DeferredVolumeConfig(*dataset);
     auto online = Pipeline::Create(online_config);
     ASSERT_TRUE(online.ok());
     int loops_seen = 0;
@@ -207,10 +213,7 @@ TEST_F(PipelineTest, VolumeScanStrideFusesTheKeyframesAndEveryNthScan) {
     const auto dataset = io::Dataset::Open(dir_->string());
     ASSERT_TRUE(dataset.ok());
     constexpr int kStride = 3;
-    PipelineConfig config = FusionConfig(*dataset);
-    config.volume = true;
-    config.volume_config.voxel_size_m = 0.2;
-    config.defer_volume = true;
+    PipelineConfig config = DeferredVolumeConfig(*dataset);
     config.volume_scan_stride = kStride;
     auto strided = Pipeline::Create(config);
     ASSERT_TRUE(strided.ok()) << strided.status().ToString();
@@ -273,10 +276,7 @@ TEST_F(PipelineTest, BackgroundGraphGivesTheSameTrajectoryLoopsAndMap) {
     ASSERT_NE(offline_, nullptr);
     const auto dataset = io::Dataset::Open(dir_->string());
     ASSERT_TRUE(dataset.ok());
-    PipelineConfig config = FusionConfig(*dataset);
-    config.volume = true;
-    config.volume_config.voxel_size_m = 0.2;
-    config.defer_volume = true;
+    PipelineConfig config = DeferredVolumeConfig(*dataset);
     config.background_graph = true;
     auto background = Pipeline::Create(config);
     ASSERT_TRUE(background.ok()) << background.status().ToString();
