@@ -19,8 +19,8 @@
 namespace sonarmap::volume {
 
 struct MeshOptions {
-    double min_weight = 0.5;          // TSDF weight every cell corner needs
-    bool gate_occupancy = true;       // require occupancy support (Eq. above)
+    double min_weight = 0.5;     // TSDF weight every cell corner needs
+    bool gate_occupancy = true;  // require occupancy support (Eq. above)
     // A cell is dropped only when the occupancy calls every corner free: below -1.0 (p < 0.27),
     // the integration's own "free" (VolumeConfig::decay_below_log_odds), i.e. seen through by
     // about two more misses than hits. Real surfaces seen at grazing incidence hover just below
