@@ -59,6 +59,20 @@ void ReadHeaderAndGeometry(const Proto& proto, Image* image) {
     g.frequency = proto.frequency();
 }
 
+// The inverse of ReadHeaderAndGeometry, for the encoders.
+template <typename Proto, typename Image>
+void WriteHeaderAndGeometry(const Image& image, Proto* proto) {
+    SetHeader(image.stamp_s, image.sequence_id, proto->mutable_header());
+    const SonarGeometry& g = image.geometry;
+    proto->set_speed_of_sound(static_cast<float>(g.speed_of_sound_mps));
+    proto->set_range(static_cast<float>(g.range_m));
+    proto->set_frequency(g.frequency);
+    proto->set_width(static_cast<std::uint32_t>(g.width));
+    proto->set_height(static_cast<std::uint32_t>(g.height));
+    proto->set_fov_horizontal(static_cast<float>(g.fov_horizontal_deg));
+    proto->set_fov_vertical(static_cast<float>(g.fov_vertical_deg));
+}
+
 Result<RipMessage> DecodeRange(const std::string& value, RipMessage message) {
     wl::RangeImage proto;
     if (!proto.ParseFromString(value)) return ParseError("RangeImage: not a valid protobuf");
@@ -147,32 +161,16 @@ Result<RipMessage> DecodeRipPacket(std::string_view packet) {
 
 std::string EncodeRipRangeImage(const RipRangeImage& image) {
     wl::RangeImage proto;
-    SetHeader(image.stamp_s, image.sequence_id, proto.mutable_header());
-    const SonarGeometry& g = image.geometry;
-    proto.set_speed_of_sound(static_cast<float>(g.speed_of_sound_mps));
-    proto.set_range(static_cast<float>(g.range_m));
-    proto.set_frequency(g.frequency);
-    proto.set_width(static_cast<std::uint32_t>(g.width));
-    proto.set_height(static_cast<std::uint32_t>(g.height));
-    proto.set_fov_horizontal(static_cast<float>(g.fov_horizontal_deg));
-    proto.set_fov_vertical(static_cast<float>(g.fov_vertical_deg));
-    proto.set_image_pixel_scale(static_cast<float>(g.pixel_scale_m));
+    WriteHeaderAndGeometry(image, &proto);
+    proto.set_image_pixel_scale(static_cast<float>(image.geometry.pixel_scale_m));
     for (std::uint32_t v : image.pixels) proto.add_image_pixel_data(v);
     return EncodeRipAny(std::string(kRipTypeUrlPrefix) + "RangeImage", proto.SerializeAsString());
 }
 
 std::string EncodeRipBitmapImage(const RipBitmapImage& image) {
     wl::BitmapImageGreyscale8 proto;
-    SetHeader(image.stamp_s, image.sequence_id, proto.mutable_header());
-    const SonarGeometry& g = image.geometry;
-    proto.set_speed_of_sound(static_cast<float>(g.speed_of_sound_mps));
-    proto.set_range(static_cast<float>(g.range_m));
-    proto.set_frequency(g.frequency);
+    WriteHeaderAndGeometry(image, &proto);
     proto.set_type(image.signal_strength ? wl::SIGNAL_STRENGTH_IMAGE : wl::SHADED_IMAGE);
-    proto.set_width(static_cast<std::uint32_t>(g.width));
-    proto.set_height(static_cast<std::uint32_t>(g.height));
-    proto.set_fov_horizontal(static_cast<float>(g.fov_horizontal_deg));
-    proto.set_fov_vertical(static_cast<float>(g.fov_vertical_deg));
     proto.set_image_pixel_data(std::string(image.pixels.begin(), image.pixels.end()));
     return EncodeRipAny(std::string(kRipTypeUrlPrefix) + "BitmapImageGreyscale8",
                         proto.SerializeAsString());
