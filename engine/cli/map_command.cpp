@@ -167,7 +167,7 @@ void AddMapCommand(CLI::App& app, CommandList* commands) {
     sub->add_flag("--no-volume", args->no_volume, "Trajectory only: no mesh or map");
     sub->add_option("--volume-stride", args->volume_stride,
                     "Fuse each keyframe and every N-th scan after it into the volume (1 = all)")
-        ->check(CLI::PositiveNumber)
+        ->check(CLI::Range(1, 1000000).description("an integer from 1 to 1000000"))
         ->capture_default_str();
     AddGeoOriginOptions(sub, &args->origin, &args->heading_deg);
     sub->add_flag("--no-render", args->no_render,
