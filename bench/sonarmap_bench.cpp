@@ -180,27 +180,52 @@ int RunSuite(const Args& args) {
         (todo[i].peer.empty() ? first_index : peer_index).push_back(i);
     }
     const double load_start = LoadAverage1();
-    cli::Progress progress("runs", cli::ProgressWanted(args.quiet));
-    size_t finished = 0;
-    const auto tick = [&](size_t) { progress.Update(++finished, jobs.size()); };
-    std::vector<ChildOutcome> outcomes(todo.size());
-    const std::vector<ChildOutcome> first_outcomes = RunChildren(first, args.jobs, tick);
-    const std::vector<ChildOutcome> peer_outcomes = RunChildren(peers, 1, tick);
-    for (size_t i = 0; i < first.size(); ++i) outcomes[first_index[i]] = first_outcomes[i];
-    for (size_t i = 0; i < peers.size(); ++i) outcomes[peer_index[i]] = peer_outcomes[i];
-    progress.Finish();
-
+    bool dirty = false;
+    const std::string commit = GitCommit(SONARMAP_SOURCE_DIR, &dirty);
+    // results.json with every run held so far: those of the suite in suite order, then any
+    // others kept from earlier invocations. Written after each run ends (atomically), so a
+    // suite stopped part-way keeps what it finished and the next invocation resumes there.
+    const auto results_json = [&]() {
+        json runs = json::array();
+        std::map<std::string, json> rest = previous;
+        for (const RunSpec& r : full.runs) {
+            const auto it = rest.find(r.id);
+            if (it != rest.end()) runs.push_back(it->second), rest.erase(it);
+        }
+        for (auto& [id, r] : rest) runs.push_back(r);
+        results["format"] = "sonarmap-bench";
+        results["version"] = 1;
+        results["suite"] = args.suite;
+        results["command"] = args.command_line;
+        results["machine"] = MachineJson();
+        results["date_utc"] = UtcNow();
+        results["git_commit"] = commit;
+        results["git_dirty"] = dirty;
+        results["sonarmap_version"] = SONARMAP_VERSION;
+        results["peers_compiled"] = compiled;
+        results["jobs"] = args.jobs;
+        results["load_average_start"] = load_start;
+        results["wall_s"] =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        results["runs"] = runs;
+        return results;
+    };
     size_t failed = 0;
-    for (size_t i = 0; i < todo.size(); ++i) {
+    Status saved;
+    // One finished run: its outcome, its result (or why it failed) and the code that made it.
+    const auto finish = [&](size_t i, const ChildOutcome& o) {
         const std::string dir = args.out_dir + "/runs/" + RunFolder(todo[i].id);
-        const ChildOutcome& o = outcomes[i];
         json run;
         run["spec"] = RunSpecJson(todo[i]);
         run["process"] = {{"exit_code", o.exit_code},
+                          {"signal", o.signal},
                           {"peak_rss_kb", o.peak_rss_kb},
                           {"wall_s", o.wall_s},
                           {"user_s", o.user_s},
-                          {"system_s", o.system_s}};
+                          {"system_s", o.system_s},
+                          {"load_average_start", o.load_average_start}};
+        run["code"] = {{"git_commit", commit}, {"git_dirty", dirty}};
+        run["finished_utc"] = UtcNow();
         run["ok"] = false;
         try {
             if (o.exit_code == 0) {
@@ -209,8 +234,9 @@ int RunSuite(const Args& args) {
             } else {
                 std::string log = ReadText(dir + "/log.txt");
                 while (!log.empty() && log.back() == '\n') log.pop_back();
-                run["error"] = log.empty() ? "exit code " + std::to_string(o.exit_code)
-                                           : log.substr(log.rfind('\n') + 1);
+                std::string error = log.empty() ? DescribeEnd(o) : log.substr(log.rfind('\n') + 1);
+                if (o.signal != 0 && !log.empty()) error = DescribeEnd(o) + "; " + error;
+                run["error"] = error;
             }
         } catch (const json::exception& e) {
             run["error"] = std::string("result.json: ") + e.what();
@@ -221,31 +247,24 @@ int RunSuite(const Args& args) {
                          run["error"].get<std::string>().c_str());
         }
         previous[todo[i].id] = run;
-    }
-    // Runs in suite order first, then any others kept from earlier invocations.
-    json runs = json::array();
-    for (const RunSpec& r : full.runs) {
-        const auto it = previous.find(r.id);
-        if (it != previous.end()) runs.push_back(it->second), previous.erase(it);
-    }
-    for (auto& [id, r] : previous) runs.push_back(r);
+        const Status written =
+            io::WriteFileAtomically(args.out_dir + "/results.json", results_json().dump(1) + "\n");
+        if (saved.ok() && !written.ok()) saved = written;
+    };
+    cli::Progress progress("runs", cli::ProgressWanted(args.quiet));
+    size_t finished = 0;
+    RunChildren(first, args.jobs, [&](size_t k, const ChildOutcome& o) {
+        finish(first_index[k], o);
+        progress.Update(++finished, jobs.size());
+    });
+    RunChildren(peers, 1, [&](size_t k, const ChildOutcome& o) {
+        finish(peer_index[k], o);
+        progress.Update(++finished, jobs.size());
+    });
+    progress.Finish();
+    if (!saved.ok()) return Fail(saved.ToString());
 
-    bool dirty = false;
-    results["format"] = "sonarmap-bench";
-    results["version"] = 1;
-    results["suite"] = args.suite;
-    results["command"] = args.command_line;
-    results["machine"] = MachineJson();
-    results["date_utc"] = UtcNow();
-    results["git_commit"] = GitCommit(SONARMAP_SOURCE_DIR, &dirty);
-    results["git_dirty"] = dirty;
-    results["sonarmap_version"] = SONARMAP_VERSION;
-    results["peers_compiled"] = compiled;
-    results["jobs"] = args.jobs;
-    results["load_average_start"] = load_start;
-    results["wall_s"] =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    results["runs"] = runs;
+    results = results_json();
     const Result<std::vector<std::string>> plots = WritePlots(results, args.out_dir);
     if (!plots.ok()) return Fail(plots.status().ToString());
     results["plots"] = *plots;

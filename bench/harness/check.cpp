@@ -74,6 +74,8 @@ std::vector<std::string> CheckOutputs(const std::string& out_dir,
         const json& result = r["result"];
         CheckFinite(result, spec.id, &problems);
         Require(r, "/process/peak_rss_kb", true, spec.id, &problems);
+        if (!r.contains("code") || r["code"].value("git_commit", std::string()).empty())
+            problems.push_back(spec.id + ": no code/git_commit (which commit made the run)");
         Require(result, "/scans", true, spec.id, &problems);
         Require(result, "/scans_per_s", true, spec.id, &problems);
         const bool trajectory = spec.peer.empty() || !IsVolumePeer(spec.peer);

@@ -7,6 +7,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
 #include <map>
 
 extern char** environ;
@@ -21,8 +24,9 @@ std::string SelfExecutable() {
     return path;
 }
 
-std::vector<ChildOutcome> RunChildren(const std::vector<ChildJob>& jobs, int parallel,
-                                      const std::function<void(size_t index)>& done) {
+std::vector<ChildOutcome> RunChildren(
+    const std::vector<ChildJob>& jobs, int parallel,
+    const std::function<void(size_t index, const ChildOutcome& outcome)>& done) {
     using Clock = std::chrono::steady_clock;
     std::vector<ChildOutcome> outcomes(jobs.size());
     std::map<pid_t, std::pair<size_t, Clock::time_point>> running;
@@ -39,12 +43,14 @@ std::vector<ChildOutcome> RunChildren(const std::vector<ChildJob>& jobs, int par
             posix_spawn_file_actions_addopen(&actions, 1, job.log_path.c_str(),
                                              O_WRONLY | O_CREAT | O_TRUNC, 0644);
             posix_spawn_file_actions_adddup2(&actions, 1, 2);
+            double load[1] = {-1.0};
+            outcomes[next].load_average_start = getloadavg(load, 1) == 1 ? load[0] : -1.0;
             pid_t pid = 0;
             const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
             posix_spawn_file_actions_destroy(&actions);
             if (rc != 0) {
                 outcomes[next].exit_code = -1;
-                if (done) done(next);
+                if (done) done(next, outcomes[next]);
             } else {
                 running[pid] = {next, Clock::now()};
             }
@@ -59,15 +65,25 @@ std::vector<ChildOutcome> RunChildren(const std::vector<ChildJob>& jobs, int par
         if (it == running.end()) continue;
         ChildOutcome& o = outcomes[it->second.first];
         o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        o.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
         o.peak_rss_kb = usage.ru_maxrss;
         o.wall_s = std::chrono::duration<double>(Clock::now() - it->second.second).count();
         o.user_s = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6;
         o.system_s = usage.ru_stime.tv_sec + usage.ru_stime.tv_usec * 1e-6;
         const size_t index = it->second.first;
         running.erase(it);
-        if (done) done(index);
+        if (done) done(index, outcomes[index]);
     }
     return outcomes;
+}
+
+std::string DescribeEnd(const ChildOutcome& outcome) {
+    if (outcome.signal == 0) return "exit code " + std::to_string(outcome.exit_code);
+    const char* name = sigabbrev_np(outcome.signal);
+    std::string text = "killed by signal " + std::to_string(outcome.signal);
+    if (name != nullptr) text += std::string(" (SIG") + name + ")";
+    if (outcome.signal == SIGKILL) text += ": out of memory, or stopped from outside";
+    return text;
 }
 
 }  // namespace sonarmap::bench

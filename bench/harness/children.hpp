@@ -14,15 +14,22 @@ struct ChildJob {
 };
 
 struct ChildOutcome {
-    int exit_code = -1;    // -1: killed by a signal or could not start
-    long peak_rss_kb = 0;  // ru_maxrss of the child
-    double wall_s = 0.0;   // start to exit
+    int exit_code = -1;                // -1: killed by a signal or could not start
+    int signal = 0;                    // the signal that ended the child, 0 if it exited
+    double load_average_start = -1.0;  // the machine's 1-minute load when the child started
+    long peak_rss_kb = 0;              // ru_maxrss of the child
+    double wall_s = 0.0;               // start to exit
     double user_s = 0.0, system_s = 0.0;
 };
 
-// Runs `jobs` (up to `parallel` at once) and calls `done` (on this thread) as each one ends.
-std::vector<ChildOutcome> RunChildren(const std::vector<ChildJob>& jobs, int parallel,
-                                      const std::function<void(size_t index)>& done);
+// Runs `jobs` (up to `parallel` at once) and calls `done` (on this thread) as each one ends,
+// with its index in `jobs` and its outcome.
+std::vector<ChildOutcome> RunChildren(
+    const std::vector<ChildJob>& jobs, int parallel,
+    const std::function<void(size_t index, const ChildOutcome& outcome)>& done);
+
+// What ended a child, for a report: "exit code N", or "killed by signal N (NAME)".
+std::string DescribeEnd(const ChildOutcome& outcome);
 
 // The path of the running executable (/proc/self/exe).
 std::string SelfExecutable();

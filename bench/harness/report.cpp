@@ -460,6 +460,32 @@ Result<std::vector<std::string>> WritePlots(const json& results, const std::stri
     return files;
 }
 
+namespace {
+
+// "- Runs by commit: ..." : which code made the runs (runs kept from invocations before the
+// harness recorded it per run are counted as not recorded).
+std::string RunsByCommit(const json& results) {
+    std::map<std::string, int> count;
+    for (const json& r : results.value("runs", json::array())) {
+        if (!r.contains("code")) {
+            ++count["not recorded"];
+            continue;
+        }
+        const std::string commit = Str(r["code"], "git_commit").substr(0, 7);
+        ++count[commit + (r["code"].value("git_dirty", false) ? " (uncommitted changes)" : "")];
+    }
+    if (count.empty()) return {};
+    std::string md = "- Runs by commit:";
+    const char* separator = " ";
+    for (const auto& [commit, n] : count) {
+        md += separator + commit + " " + std::to_string(n);
+        separator = ", ";
+    }
+    return md + "\n";
+}
+
+}  // namespace
+
 std::string ReportMarkdown(const json& results) {
     const std::map<std::string, const json*> runs = OkRuns(results);
     const json& m = results["machine"];
@@ -471,9 +497,10 @@ std::string ReportMarkdown(const json& results) {
     md += "- Machine: " + Str(m, "cpu_model") + ", " + F(Num(m, "/cores"), 0) + " cores, " +
           F(Num(m, "/memory_gb"), 1) + " GB\n";
     md += "- Date (UTC): " + Str(results, "date_utc") + "\n";
-    md += "- Commit: " + Str(results, "git_commit") +
+    md += "- Commit of the last invocation: " + Str(results, "git_commit") +
           (results.value("git_dirty", false) ? " (working tree with uncommitted changes)" : "") +
           "\n";
+    md += RunsByCommit(results);
     md += "- sonarmap " + Str(results, "sonarmap_version") + "; peers compiled: ";
     for (const json& p : results.value("peers_compiled", json::array()))
         md += p.get<std::string>() + " ";

@@ -19,3 +19,23 @@ harness="$(dirname "$sonarmap")/sonarmap_bench"
 grep -q "The paper's table" "$work/report.md"
 grep -q "field data" "$work/report.md"
 grep -q "Peers on cave20s_s1" "$work/report.md"
+
+# A suite keeps each run as it ends: with one job, the VIO run is in results.json before the
+# next run starts; that run, killed from outside, is recorded as killed by its signal.
+partial="$work/partial"
+"$sonarmap" bench --suite quick --out "$partial" --data-dir "$work/data" --jobs 1 --quiet \
+    --groups accuracy --modes vio,fusion_pgo > "$partial.log" 2>&1 &
+bench_pid=$!
+child="$partial/runs/cave20s_s1.fusion_pgo/spec.json"
+for _ in $(seq 1 600); do
+    pgrep -f "$child" > /dev/null && break
+    sleep 0.1
+done
+grep -q '"id": "cave20s_s1/vio"' "$partial/results.json"
+pkill -KILL -f "$child"
+if wait "$bench_pid"; then
+    echo "the suite with a killed run exited 0" >&2
+    exit 1
+fi
+grep -q 'killed by signal 9 (SIGKILL)' "$partial/results.json"
+grep -q 'cave20s_s1/fusion_pgo: killed by signal 9' "$partial/report.md"
