@@ -216,8 +216,8 @@ void SpeedTable(const json& results, std::string* md) {
     *md +=
         "## Speed: ms per scan by stage, whole-run rates\n\n| run | scans | preprocess | "
         "odometry | loop search + verification | optimization | integration | meshing | "
-        "scans/s | real-time factor | peak RSS MB |\n| --- | --- | --- | --- | --- | --- | "
-        "--- | --- | --- | --- | --- |\n";
+        "scans/s | real-time factor | peak RSS MB | load at start |\n| --- | --- | --- | --- | "
+        "--- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (const json& r : results.value("runs", json::array())) {
         if (!r.value("ok", false) || r["spec"]["peer"] != "") continue;
         const double n = Num(r, "/result/scans");
@@ -229,7 +229,11 @@ void SpeedTable(const json& results, std::string* md) {
                ms("loop_search_and_verification") + " | " + ms("optimization") + " | " +
                ms("integration") + " | " + ms("meshing") + " | " +
                F(Num(r, "/result/scans_per_s"), 1) + " | " +
-               F(Num(r, "/result/real_time_factor"), 2) + "x | " + F(PeakMb(r), 0) + " |\n";
+               F(Num(r, "/result/real_time_factor"), 2) + "x | " + F(PeakMb(r), 0) + " | " +
+               (r["process"].contains("load_average_start")
+                    ? F(Num(r, "/process/load_average_start"), 1)
+                    : std::string("-")) +
+               " |\n";
     }
     *md +=
         "\nStages: steady-clock time summed inside `engine::Pipeline` (`PipelineSummary`), "
@@ -239,7 +243,9 @@ void SpeedTable(const json& results, std::string* md) {
         "of the whole dive at Finish (as `sonarmap map`). scans/s and the real-time factor "
         "(dataset duration / wall) use the wall time of reading, mapping and the final "
         "optimisation (not meshing and writing). Peak RSS: `ru_maxrss` from `wait4` of the "
-        "run's own child process (dataset reading, mapping, meshing, scoring).\n\n";
+        "run's own child process (dataset reading, mapping, meshing, scoring). Load at "
+        "start: the machine's 1-minute load average as the run started (- where not "
+        "recorded); on this 2-core machine above 2 means the run shared the cores.\n\n";
 }
 
 void ScalingSection(const json& results, std::string* md) {

@@ -19,6 +19,8 @@ harness="$(dirname "$sonarmap")/sonarmap_bench"
 grep -q "The paper's table" "$work/report.md"
 grep -q "field data" "$work/report.md"
 grep -q "Peers on cave20s_s1" "$work/report.md"
+grep -q "Runs by commit: [0-9a-f]\{7\}" "$work/report.md"
+grep -q "load at start" "$work/report.md"
 
 # A suite keeps each run as it ends: with one job, the VIO run is in results.json before the
 # next run starts; that run, killed from outside, is recorded as killed by its signal.
