@@ -33,7 +33,15 @@ for _ in $(seq 1 600); do
     pgrep -f "$child" > /dev/null && break
     sleep 0.1
 done
-grep -q '"id": "cave20s_s1/vio"' "$partial/results.json"
+if ! pgrep -f "$child" > /dev/null; then
+    echo "the second run of the partial suite never started (or ended within 60 s)" >&2
+    cat "$partial.log" >&2
+    exit 1
+fi
+if ! grep -q '"id": "cave20s_s1/vio"' "$partial/results.json"; then
+    echo "results.json lacks the finished VIO run while the next run is going" >&2
+    exit 1
+fi
 pkill -KILL -f "$child"
 if wait "$bench_pid"; then
     echo "the suite with a killed run exited 0" >&2
