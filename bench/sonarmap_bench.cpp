@@ -4,7 +4,8 @@
 //                  [--runs SUBSTRING,...] [--jobs N] [--peer-scans N] [--icp-scans N] [--rerun]
 //                  [--update-docs FILE] [--quiet]
 //   sonarmap_bench check DIR [--suite quick|full] [selection options]
-//   sonarmap_bench run-one --spec FILE --dataset DIR --run-dir DIR --result FILE   (internal)
+//   sonarmap_bench run-one --spec FILE --dataset DIR --run-dir DIR --result FILE
+//                          [--parent-pid PID]   (internal: ends when PID does)
 // Simulates the suite's datasets into the data dir (default DIR/data; cached between runs),
 // runs each selected run in a child process (peak RSS from wait4; --jobs at a time, the peer
 // runs one at a time after the others), merges the figures into
@@ -13,6 +14,8 @@
 // of FILE between the markers "<!-- sonarmap bench: begin -->" and "<!-- sonarmap bench: end
 // -->" with the report. A separate executable so that the peers (OctoMap, Open3D, PCL) never
 // link into the `sonarmap` command line.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -166,10 +169,10 @@ int RunSuite(const Args& args) {
             io::WriteFileAtomically(dir + "/spec.json", RunSpecJson(r).dump(2) + "\n");
         if (!written.ok()) return Fail(written.ToString());
         fs::remove(dir + "/result.json", ec);
-        jobs.push_back(
-            {{self, "run-one", "--spec", dir + "/spec.json", "--dataset",
-              data_dir + "/" + r.dataset_key, "--run-dir", dir, "--result", dir + "/result.json"},
-             dir + "/log.txt"});
+        jobs.push_back({{self, "run-one", "--spec", dir + "/spec.json", "--dataset",
+                         data_dir + "/" + r.dataset_key, "--run-dir", dir, "--result",
+                         dir + "/result.json", "--parent-pid", std::to_string(getpid())},
+                        dir + "/log.txt"});
     }
     // Pipeline runs `--jobs` at a time; then the peer runs one at a time, so that sonarmap and
     // each peer get the machine alike (their ratios are the headline).
@@ -282,7 +285,8 @@ int RunSuite(const Args& args) {
 }
 
 int RunOneCommand(const std::string& spec_file, const std::string& dataset,
-                  const std::string& run_dir, const std::string& result_file) {
+                  const std::string& run_dir, const std::string& result_file, long parent_pid) {
+    if (!EndWithParent(parent_pid)) return Fail("run-one: the harness has already ended");
     RunSpec spec;
     try {
         if (!RunSpecFromJson(json::parse(ReadText(spec_file)), &spec))
@@ -370,6 +374,8 @@ int main(int argc, char** argv) {
     one->add_option("--dataset", dataset)->required();
     one->add_option("--run-dir", run_dir)->required();
     one->add_option("--result", result_file)->required();
+    long parent_pid = 0;
+    one->add_option("--parent-pid", parent_pid, "End with this process (0: no check)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -378,7 +384,8 @@ int main(int argc, char** argv) {
     if (!ApplySelection(scenes, seeds, modes, groups, runs, &args.filter))
         return Fail("--seeds: not a list of numbers");
     try {
-        if (one->parsed()) return RunOneCommand(spec_file, dataset, run_dir, result_file);
+        if (one->parsed())
+            return RunOneCommand(spec_file, dataset, run_dir, result_file, parent_pid);
         if (check->parsed()) {
             Suite suite;
             MakeSuite(args.suite, &suite);

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,6 +23,12 @@ std::string SelfExecutable() {
     if (n <= 0) return {};
     path[n] = '\0';
     return path;
+}
+
+bool EndWithParent(long parent) {
+    if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0) return true;  // not Linux: nothing to arm
+    // The parent may have ended between the spawn and the prctl; then it is not ours any more.
+    return parent <= 0 || static_cast<long>(getppid()) == parent;
 }
 
 std::vector<ChildOutcome> RunChildren(

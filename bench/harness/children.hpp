@@ -31,6 +31,11 @@ std::vector<ChildOutcome> RunChildren(
 // What ended a child, for a report: "exit code N", or "killed by signal N (NAME)".
 std::string DescribeEnd(const ChildOutcome& outcome);
 
+// A child calls this first: the kernel then sends it SIGTERM when the harness that spawned it
+// ends, even by SIGKILL, so that a stopped suite leaves no runs mapping on behind it. Returns
+// false (the child should exit) when `parent` has already gone.
+bool EndWithParent(long parent);
+
 // The path of the running executable (/proc/self/exe).
 std::string SelfExecutable();
 

@@ -49,3 +49,36 @@ if wait "$bench_pid"; then
 fi
 grep -q 'killed by signal 9 (SIGKILL)' "$partial/results.json"
 grep -q 'cave20s_s1/fusion_pgo: killed by signal 9' "$partial/report.md"
+
+# A suite stopped from outside, even by SIGKILL, takes its running child with it (the child
+# asks the kernel for SIGTERM when its harness ends): the run ends at once and leaves no
+# result. Without that the orphan maps on to its end (~5 s here) and writes its result.json.
+stopped="$work/stopped"
+"$sonarmap" bench --suite quick --out "$stopped" --data-dir "$work/data" --jobs 1 --quiet \
+    --groups accuracy --modes fusion_pgo > "$stopped.log" 2>&1 &
+bench_pid=$!
+child="$stopped/runs/cave20s_s1.fusion_pgo/spec.json"
+for _ in $(seq 1 600); do
+    pgrep -f "$child" > /dev/null && break
+    sleep 0.1
+done
+if ! pgrep -f "$child" > /dev/null; then
+    echo "the run of the stopped suite never started (or ended within 60 s)" >&2
+    cat "$stopped.log" >&2
+    exit 1
+fi
+kill -KILL "$bench_pid"
+wait "$bench_pid" 2> /dev/null || true
+for _ in $(seq 1 300); do
+    pgrep -f "$child" > /dev/null || break
+    sleep 0.1
+done
+if pgrep -f "$child" > /dev/null; then
+    echo "a run outlived its harness (killed by SIGKILL) by more than 30 s" >&2
+    pkill -KILL -f "$child" || true
+    exit 1
+fi
+if [ -e "$stopped/runs/cave20s_s1.fusion_pgo/result.json" ]; then
+    echo "a run went on to its end after its harness was killed" >&2
+    exit 1
+fi
