@@ -106,6 +106,31 @@ Status UpdateDocs(const std::string& docs_file, const std::string& report,
     return io::WriteFileAtomically(docs_file, updated);
 }
 
+// PGO runs kept from before the harness scored loops against the truth get their loop_truth
+// from their own loops.csv, where the run folder and the dataset are still there (marked
+// "loop_truth_scored_later"); the others stay without it and the report says so.
+void BackfillLoopTruth(const std::string& out_dir, const std::string& data_dir,
+                       std::map<std::string, json>* runs) {
+    for (auto& [id, r] : *runs) {
+        const json& spec = r["spec"];
+        const std::string mode = spec.value("mode", std::string());
+        if (!r.value("ok", false) || spec.value("peer", std::string()) != "" ||
+            (mode != "sonar_pgo" && mode != "fusion_pgo") || r["result"].contains("loop_truth"))
+            continue;
+        const std::string dir = out_dir + "/runs/" + RunFolder(id);
+        const std::string dataset = data_dir + "/" + spec.value("dataset", std::string());
+        if (!fs::exists(dir + "/loops.csv") || !fs::exists(dataset)) continue;
+        const Result<json> loops = ScoreLoops(dir, dataset);
+        if (!loops.ok()) {
+            std::fprintf(stderr, "sonarmap bench: %s: loops not scored: %s\n", id.c_str(),
+                         loops.status().ToString().c_str());
+            continue;
+        }
+        r["result"]["loop_truth"] = *loops;
+        r["result"]["loop_truth_scored_later"] = true;
+    }
+}
+
 int RunSuite(const Args& args) {
     const auto start = std::chrono::steady_clock::now();
     Suite full;
@@ -132,6 +157,7 @@ int RunSuite(const Args& args) {
     }
     std::map<std::string, json> previous;
     for (const json& r : results.value("runs", json::array())) previous[r["spec"]["id"]] = r;
+    BackfillLoopTruth(args.out_dir, data_dir, &previous);
 
     // The runs to make: selected, their peer compiled, not already done (unless --rerun).
     std::vector<RunSpec> todo;

@@ -102,6 +102,24 @@ TriangleMesh Transformed(TriangleMesh mesh, const Eigen::Isometry3d& T) {
     return mesh;
 }
 
+Status EvaluateLoopsOf(const io::Dataset& dataset, const Trajectory& truth,
+                       const EvalOptions& options, EvalReport* report) {
+    const std::string path = Join(report->out_dir, "loops.csv");
+    if (!IsFile(path)) return Status::Ok();
+    std::vector<double> stamps;
+    stamps.reserve(dataset.ScanCount());
+    for (const auto& scan : dataset.scans()) stamps.push_back(scan.stamp_s);
+    LoopErrorOptions loop_options = options.loop_options;
+    loop_options.max_stamp_offset_s = options.max_stamp_offset_s;
+    Result<LoopMetrics> loops = EvaluateLoops(path, stamps, truth, loop_options);
+    if (!loops.ok()) {
+        return Prefixed("the loops against " + report->truth_file + ": ", loops.status());
+    }
+    report->loops_file = path;
+    report->loops = std::move(loops).value();
+    return Status::Ok();
+}
+
 Status EvaluateMeshOf(const io::Dataset& dataset, const Trajectory& estimate,
                       const Trajectory& truth, const EvalOptions& options,
                       const std::function<void(size_t, size_t)>& progress, EvalReport* report) {
@@ -246,6 +264,7 @@ Result<EvalReport> EvaluateRun(const std::string& out_dir, const std::string& da
                           " s; at least 2 are needed");
     }
     report.trajectory = std::move(metrics).value();
+    SONARMAP_RETURN_IF_ERROR(EvaluateLoopsOf(*dataset, *truth, options, &report));
     SONARMAP_RETURN_IF_ERROR(
         EvaluateMeshOf(*dataset, *estimate, *truth, options, progress, &report));
     return report;
@@ -311,6 +330,21 @@ std::string EvalReportJsonText(const EvalReport& r) {
         j["mesh"] = nullptr;
     }
     j["mesh_note"] = r.mesh_note;
+    if (r.loops) {
+        const LoopMetrics& l = *r.loops;
+        j["loops"] = {{"file", r.loops_file},
+                      {"candidates", l.candidates},
+                      {"accepted", l.accepted},
+                      {"false", l.false_loops},
+                      {"false_translation_m", l.options.false_translation_m},
+                      {"false_rotation_deg", l.options.false_rotation_deg},
+                      {"max_translation_error_m", l.max_translation_error_m},
+                      {"median_translation_error_m", l.median_translation_error_m},
+                      {"max_rotation_error_deg", l.max_rotation_error_deg},
+                      {"median_rotation_error_deg", l.median_rotation_error_deg}};
+    } else {
+        j["loops"] = nullptr;
+    }
     return j.dump(2) + "\n";
 }
 

@@ -8,6 +8,8 @@
 // alignment (the estimate's world frame is not the truth's: docs/odometry.md) and scored by
 // engine/mesh_metrics.hpp against DATASET/groundtruth_mesh.ply and DATASET/labels/, over the
 // scans the run mapped. Without a mesh only the trajectory is scored, and the report says why.
+// When OUT_DIR/loops.csv exists (map writes it), every accepted loop's relative pose is scored
+// against the truth's (engine/loop_metrics.hpp: false loops, the issue-5 rule).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -17,6 +19,7 @@
 #include <string>
 
 #include "core/status.hpp"
+#include "engine/loop_metrics.hpp"
 #include "engine/mesh_metrics.hpp"
 #include "engine/trajectory_metrics.hpp"
 
@@ -40,6 +43,7 @@ struct EvalOptions {
     // Ratio of the second to the first singular value of the true positions' spread below
     // which the path counts as a straight line (its roll about the line is not observable).
     double straight_path_ratio = 1e-3;
+    LoopErrorOptions loop_options;  // when a loop counts as false
 };
 
 struct EvalReport {
@@ -59,6 +63,9 @@ struct EvalReport {
     // stamp, and no more than OUT_DIR/report.json's "scans" (what map or integrate mapped).
     size_t mesh_scans = 0;
     MeshEvalOptions mesh_options;  // as used
+
+    std::string loops_file;            // empty when there is no loops.csv
+    std::optional<LoopMetrics> loops;  // accepted loops against the truth
 };
 
 // Reads and scores; every missing or malformed file is an error naming it. `progress` (may be

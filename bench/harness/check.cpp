@@ -89,6 +89,10 @@ std::vector<std::string> CheckOutputs(const std::string& out_dir,
                 Require(result, std::string("/stages_s/") + stage, false, spec.id, &problems);
             Require(result, "/real_time_factor", true, spec.id, &problems);
         }
+        if (spec.peer.empty() && ModeMaps(spec.mode)) {  // loops.csv scored against the truth
+            for (const char* key : {"accepted", "false", "max_rotation_error_deg"})
+                Require(result, std::string("/loop_truth/") + key, false, spec.id, &problems);
+        }
         const bool mesh = (spec.peer.empty() && ModeMaps(spec.mode)) ||
                           (IsVolumePeer(spec.peer) && spec.peer != "octomap");
         if (mesh) {

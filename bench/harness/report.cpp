@@ -1,5 +1,6 @@
 #include "bench/harness/report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -154,11 +155,19 @@ void PaperTable(const json& results, const std::map<std::string, const json*>& r
     *md += "\n";
 }
 
+// "accepted (false)" of a PGO run, "-" where its loops were not scored against the truth.
+std::string LoopCell(const json& run, bool pgo) {
+    const std::string accepted = F(Num(run, "/result/loops_accepted"), 0);
+    if (!pgo) return accepted;
+    if (!run["result"].contains("loop_truth")) return accepted + " (?)";
+    return accepted + " (" + F(Num(run, "/result/loop_truth/false"), 0) + ")";
+}
+
 void AccuracyTable(const json& results, const std::map<std::string, const json*>& runs,
                    std::string* md) {
     *md +=
         "## Accuracy (simulated, ground truth)\n\n| dataset | mode | path m | end-point m | "
-        "ATE m | RTE % | loops | mesh mean dist m | completeness | ghost survival |\n"
+        "ATE m | RTE % | loops (false) | mesh mean dist m | completeness | ghost survival |\n"
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (const std::string& k : AccuracyDatasets(results)) {
         for (int m = 0; m < 5; ++m) {
@@ -169,12 +178,83 @@ void AccuracyTable(const json& results, const std::map<std::string, const json*>
                    F(Num(*r, "/result/trajectory/end_point_error_m")) + " | " +
                    F(Num(*r, "/result/trajectory/ate_rmse_m")) + " | " +
                    F(Num(*r, "/result/trajectory/rte_percent"), 2) + " | " +
-                   F(Num(*r, "/result/loops_accepted"), 0) + " | " + MeshCells(*r) + " |\n";
+                   LoopCell(*r, m == 2 || m == 4) + " | " + MeshCells(*r) + " |\n";
         }
     }
     *md +=
         "\nRTE is 0 where the path is shorter than the shortest segment (10 m). Mesh "
-        "figures only for the mapped (PGO) modes.\n\n";
+        "figures only for the mapped (PGO) modes. Loops: accepted, and in brackets how many "
+        "of them are false, i.e. more than 0.5 m or 2 deg off the true relative pose "
+        "(`engine/loop_metrics.hpp`, as `sonarmap eval`); \"?\": not scored.\n\n";
+}
+
+// The scene part of a dataset key: "cave700_s2" -> "cave700".
+std::string SceneOf(const std::string& key) {
+    const size_t s = key.rfind("_s");
+    return s == std::string::npos ? key : key.substr(0, s);
+}
+
+// Mean and range of one figure over the seeds: "0.123 (0.100-0.150)".
+std::string Spread(const std::vector<double>& v, int precision) {
+    if (v.empty()) return "-";
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    if (v.size() == 1) return F(sum, precision);
+    return F(sum / v.size(), precision) + " (" + F(*lo, precision) + "-" + F(*hi, precision) + ")";
+}
+
+// Every scene with more than one seed: mean and range of each figure over its seeds.
+void SeedTable(const json& results, const std::map<std::string, const json*>& runs,
+               std::string* md) {
+    std::vector<std::string> scenes;
+    std::map<std::string, std::vector<std::string>> keys;
+    for (const std::string& k : AccuracyDatasets(results)) {
+        const std::string scene = SceneOf(k);
+        if (!keys.count(scene)) scenes.push_back(scene);
+        keys[scene].push_back(k);
+    }
+    std::string rows;
+    for (const std::string& scene : scenes) {
+        for (int m = 0; m < 5; ++m) {
+            const bool maps = m == 2 || m == 4;  // the PGO modes close loops
+            std::vector<double> end, ate, rte, mesh;
+            double loops = 0.0, false_loops = 0.0;
+            bool scored = true;
+            std::string seeds;
+            for (const std::string& k : keys[scene]) {
+                const json* r = Find(runs, k + "/" + kModeIds[m]);
+                if (!r) continue;
+                seeds += (seeds.empty() ? "" : ",") + k.substr(scene.size() + 2);
+                end.push_back(Num(*r, "/result/trajectory/end_point_error_m"));
+                ate.push_back(Num(*r, "/result/trajectory/ate_rmse_m"));
+                rte.push_back(Num(*r, "/result/trajectory/rte_percent"));
+                const double d = Num(*r, "/result/mesh/accuracy_mean_m");
+                if (std::isfinite(d)) mesh.push_back(d);
+                loops += Num(*r, "/result/loops_accepted", 0.0);
+                if ((*r)["result"].contains("loop_truth")) {
+                    false_loops += Num(*r, "/result/loop_truth/false", 0.0);
+                } else if (maps) {
+                    scored = false;
+                }
+            }
+            if (end.size() < 2) continue;
+            rows += "| " + scene + " | " + kModeLabels[m] + " | " + seeds + " | " + Spread(end, 3) +
+                    " | " + Spread(ate, 3) + " | " + Spread(rte, 2) + " | " +
+                    (maps ? F(loops, 0) + " (" + (scored ? F(false_loops, 0) : "?") + ")"
+                          : std::string("-")) +
+                    " | " + Spread(mesh, 4) + " |\n";
+        }
+    }
+    if (rows.empty()) return;
+    *md +=
+        "## Over the seeds (mean, range in brackets)\n\n| scene | mode | seeds | end-point m | "
+        "ATE m | RTE % | loops (false), all seeds | mesh mean dist m |\n| --- | --- | --- | "
+        "--- | --- | --- | --- | --- |\n" +
+        rows +
+        "\nEach seed is a different simulated dive of the same scene (its own route noise, "
+        "sensor noise and VIO errors). \"?\": a seed's loops were not scored against the "
+        "truth.\n\n";
 }
 
 void AblationTable(const json& results, const std::map<std::string, const json*>& runs,
@@ -528,6 +608,7 @@ std::string ReportMarkdown(const json& results) {
     }
     PaperTable(results, runs, &md);
     AccuracyTable(results, runs, &md);
+    SeedTable(results, runs, &md);
     AblationTable(results, runs, &md);
     md += peers_md;
     SpeedTable(results, &md);

@@ -65,6 +65,20 @@ void PrintTable(const engine::EvalReport& r, const std::string& json_path) {
             std::printf(", no ghost echoes in the labels\n");
         }
     }
+    if (r.loops) {
+        const engine::LoopMetrics& l = *r.loops;
+        std::printf(
+            "  loops        %zu accepted of %zu candidates, %zu false (> %.2g m or > %.2g deg "
+            "off the truth)",
+            l.accepted, l.candidates, l.false_loops, l.options.false_translation_m,
+            l.options.false_rotation_deg);
+        if (l.accepted > 0) {
+            std::printf("; error max %.3f m / %.2f deg, median %.3f m / %.2f deg",
+                        l.max_translation_error_m, l.max_rotation_error_deg,
+                        l.median_translation_error_m, l.median_rotation_error_deg);
+        }
+        std::printf("\n");
+    }
     if (!r.mesh_note.empty()) std::printf("  note         %s\n", r.mesh_note.c_str());
     std::printf("  written      %s\n", json_path.c_str());
 }

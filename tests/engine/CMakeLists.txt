@@ -1,7 +1,7 @@
 sonarmap_test(engine_test SOURCES loop_graph_test.cpp pipeline_test.cpp DEPS sonarmap::engine sonarmap::sim)
 # Metrics with known answers and georeferencing: small and fast, no simulation.
 sonarmap_test(engine_eval_test
-    SOURCES trajectory_metrics_test.cpp eval_run_test.cpp georef_test.cpp
+    SOURCES trajectory_metrics_test.cpp eval_run_test.cpp georef_test.cpp loop_metrics_test.cpp
     DEPS sonarmap::engine nlohmann_json::nlohmann_json)
 
 # The command line of eval and --origin: exit codes, one-line errors, sidecar and eval.json.
