@@ -65,12 +65,28 @@ double PeakMb(const json& run) { return Num(run, "/process/peak_rss_kb") / 1024.
 
 struct ScalingPoint {
     double x = 0.0, cost_s = 0.0, per_scan_ms = 0.0, peak_mb = 0.0;
+    double load = NAN;   // the machine's load as the run started (NaN: not recorded)
+    std::string commit;  // which code made it ("-": not recorded)
     std::string id;
 };
 
-// Length scaling: Fusion PGO at 0.10 m on seed-1 cave_loop datasets (default or length runs).
+ScalingPoint PointOf(const json& r, double x) {
+    ScalingPoint p;
+    p.x = x;
+    p.cost_s = Num(r, "/result/map_wall_s");
+    p.per_scan_ms = 1e3 * p.cost_s / Num(r, "/result/scans");
+    p.peak_mb = Num(r, "/process/peak_rss_kb") / 1024.0;
+    p.load = Num(r, "/process/load_average_start");
+    p.commit = r.contains("code") ? Str(r["code"], "git_commit").substr(0, 7) : "-";
+    p.id = r["spec"]["id"];
+    return p;
+}
+
+// Length scaling: Fusion PGO at 0.10 m on seed-1 cave_loop datasets. The scaling group's own
+// runs (variant "length": x1, x2, x4 of the 300 m cave, made together) when there are two or
+// more of them; else any default or length runs of those datasets.
 std::vector<ScalingPoint> LengthPoints(const json& results) {
-    std::map<std::string, ScalingPoint> by_dataset;
+    std::map<std::string, ScalingPoint> own, any;
     for (const json& r : results.value("runs", json::array())) {
         const json& s = r["spec"];
         if (!r.value("ok", false) || s["scene"] != "cave_loop" || s["seed"] != 1 ||
@@ -78,15 +94,12 @@ std::vector<ScalingPoint> LengthPoints(const json& results) {
             (s["variant"] != "default" && s["variant"] != "length") ||
             std::abs(s["voxel_m"].get<double>() - 0.10) > 1e-9)
             continue;
-        ScalingPoint p;
-        p.x = Num(r, "/result/trajectory/path_length_m");
-        p.cost_s = Num(r, "/result/map_wall_s");
-        p.per_scan_ms = 1e3 * p.cost_s / Num(r, "/result/scans");
-        p.id = s["id"];
-        by_dataset[s["dataset"]] = p;
+        const ScalingPoint p = PointOf(r, Num(r, "/result/trajectory/path_length_m"));
+        if (s["variant"] == "length") own[s["dataset"]] = p;
+        if (s["variant"] == "length" || !any.count(s["dataset"])) any[s["dataset"]] = p;
     }
     std::vector<ScalingPoint> points;
-    for (const auto& [key, p] : by_dataset) points.push_back(p);
+    for (const auto& [key, p] : own.size() >= 2 ? own : any) points.push_back(p);
     std::sort(points.begin(), points.end(), [](auto& a, auto& b) { return a.x < b.x; });
     return points;
 }
@@ -108,13 +121,7 @@ std::vector<ScalingPoint> VoxelPoints(const json& results) {
             continue;
         const std::string v = s["variant"];
         if (v != "default" && v.rfind("voxel_", 0) != 0) continue;
-        ScalingPoint p;
-        p.x = s["voxel_m"];
-        p.cost_s = Num(r, "/result/map_wall_s");
-        p.per_scan_ms = 1e3 * p.cost_s / Num(r, "/result/scans");
-        p.peak_mb = Num(r, "/process/peak_rss_kb") / 1024.0;
-        p.id = s["id"];
-        points.push_back(p);
+        points.push_back(PointOf(r, s["voxel_m"].get<double>()));
     }
     std::sort(points.begin(), points.end(), [](auto& a, auto& b) { return a.x > b.x; });
     return points;
@@ -335,10 +342,13 @@ void ScalingSection(const json& results, std::string* md) {
     *md += "## Scaling (Fusion PGO)\n\n";
     if (length.size() >= 2) {
         std::vector<double> x, y;
-        *md += "| run | path m | map wall s | ms per scan |\n| --- | --- | --- | --- |\n";
+        *md +=
+            "| run | path m | map wall s | ms per scan | peak RSS MB | load at start | commit "
+            "|\n| --- | --- | --- | --- | --- | --- | --- |\n";
         for (const ScalingPoint& p : length) {
             *md += "| " + p.id + " | " + F(p.x, 1) + " | " + F(p.cost_s, 1) + " | " +
-                   F(p.per_scan_ms, 1) + " |\n";
+                   F(p.per_scan_ms, 1) + " | " + F(p.peak_mb, 0) + " | " + F(p.load, 1) + " | " +
+                   p.commit + " |\n";
             x.push_back(p.x), y.push_back(p.cost_s);
         }
         const double b = FitExponent(x, y);
@@ -350,11 +360,12 @@ void ScalingSection(const json& results, std::string* md) {
     if (voxel.size() >= 2) {
         std::vector<double> x, y;
         *md +=
-            "| run | voxel m | map wall s | ms per scan | peak RSS MB |\n| --- | --- | --- "
-            "| --- | --- |\n";
+            "| run | voxel m | map wall s | ms per scan | peak RSS MB | load at start | commit "
+            "|\n| --- | --- | --- | --- | --- | --- | --- |\n";
         for (const ScalingPoint& p : voxel) {
             *md += "| " + p.id + " | " + F(p.x, 2) + " | " + F(p.cost_s, 1) + " | " +
-                   F(p.per_scan_ms, 1) + " | " + F(p.peak_mb, 0) + " |\n";
+                   F(p.per_scan_ms, 1) + " | " + F(p.peak_mb, 0) + " | " + F(p.load, 1) + " | " +
+                   p.commit + " |\n";
             x.push_back(1.0 / p.x), y.push_back(p.cost_s);
         }
         *md += "\nFit wall = a (1/voxel)^b: b = " + F(FitExponent(x, y), 2) +
