@@ -153,7 +153,9 @@ struct PointQueryState {
 
 bool ClosestPointCallback(RTCPointQueryFunctionArguments* args) {
     auto* state = static_cast<PointQueryState*>(args->userPtr);
-    const auto& [vertices, indices] = (*state->buffers)[args->geomID];
+    // Named, not a structured binding: C++17 lambdas cannot capture those (clang rejects it).
+    const float* vertices = (*state->buffers)[args->geomID].first;
+    const unsigned* indices = (*state->buffers)[args->geomID].second;
     const unsigned* tri = indices + 3 * static_cast<size_t>(args->primID);
     const auto vertex = [&](unsigned i) {
         return Eigen::Vector3f(vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]);
