@@ -5,3 +5,12 @@ if(TARGET sonarmap_bench)
                      ${CMAKE_CURRENT_BINARY_DIR}/quick)
     set_tests_properties(bench.quick_suite PROPERTIES TIMEOUT 420 PROCESSORS 2)
 endif()
+
+# The report's tables from a hand-made results.json (fast, no runs).
+if(TARGET sonarmap_bench)
+    sonarmap_test(bench_report_test
+        SOURCES report_test.cpp ${PROJECT_SOURCE_DIR}/bench/harness/report.cpp
+                ${PROJECT_SOURCE_DIR}/bench/harness/suite.cpp
+        DEPS sonarmap::render sonarmap::core nlohmann_json::nlohmann_json)
+    target_include_directories(bench_report_test PRIVATE ${PROJECT_SOURCE_DIR})
+endif()

@@ -1,0 +1,116 @@
+// The benchmark report from a hand-made results.json (bench/harness/report.hpp): the false-loop
+// cells, the table over seeds and the choice of length-scaling points, each with known figures.
+#include "bench/harness/report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace sonarmap::bench {
+namespace {
+
+using nlohmann::json;
+
+json MakeRun(const std::string& dataset, const std::string& scene, int seed,
+             const std::string& mode, double end_point_m, const std::string& variant = "default",
+             const std::string& group = "accuracy") {
+    const std::string id =
+        dataset + "/" + mode + (variant == "default" ? std::string() : "/" + variant);
+    json r;
+    r["spec"] = {{"id", id},     {"group", group}, {"dataset", dataset}, {"scene", scene},
+                 {"seed", seed}, {"mode", mode},   {"variant", variant}, {"voxel_m", 0.10},
+                 {"peer", ""},   {"length_m", 0.0}};
+    r["ok"] = true;
+    r["process"] = {{"peak_rss_kb", 1024 * 100}, {"load_average_start", 1.0}};
+    r["code"] = {{"git_commit", "abcdef0123456789"}, {"git_dirty", false}};
+    r["result"] = {{"scans", 1000},
+                   {"scans_per_s", 10.0},
+                   {"real_time_factor", 2.0},
+                   {"map_wall_s", 100.0},
+                   {"loops_accepted", 0},
+                   {"stages_s", json::object()},
+                   {"trajectory",
+                    {{"end_point_error_m", end_point_m},
+                     {"ate_rmse_m", end_point_m / 2},
+                     {"rte_percent", 1.0},
+                     {"path_length_m", 300.0}}}};
+    return r;
+}
+
+json WithLoops(json r, int accepted, int false_loops) {
+    r["result"]["loops_accepted"] = accepted;
+    r["result"]["loop_truth"] = {{"accepted", accepted}, {"false", false_loops}};
+    return r;
+}
+
+json Results(const std::vector<json>& runs) {
+    return {{"suite", "full"},
+            {"machine", {{"cpu_model", "test"}, {"cores", 2}, {"memory_gb", 1.0}}},
+            {"runs", json(runs)}};
+}
+
+TEST(ReportTest, LoopsShowHowManyAreFalseAndSumOverSeeds) {
+    const json results = Results({
+        WithLoops(MakeRun("cave_s1", "cave_loop", 1, "fusion_pgo", 1.0), 5, 1),
+        WithLoops(MakeRun("cave_s2", "cave_loop", 2, "fusion_pgo", 3.0), 7, 0),
+        MakeRun("cave_s1", "cave_loop", 1, "fusion_odom", 4.0),
+        MakeRun("cave_s2", "cave_loop", 2, "fusion_odom", 8.0),
+        MakeRun("pier_s1", "pier", 1, "sonar_pgo", 2.0),  // loops never scored
+        MakeRun("pier_s2", "pier", 2, "sonar_pgo", 2.0),
+    });
+    const std::string md = ReportMarkdown(results);
+    // Accuracy table: accepted (false) for PGO runs, "?" where not scored, plain for odometry.
+    EXPECT_NE(md.find("| cave_s1 | Fusion PGO | 300.0 | 1.000 | 0.500 | 1.00 | 5 (1) |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("| pier_s1 | Sonar PGO | 300.0 | 2.000 | 1.000 | 1.00 | 0 (?) |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("| cave_s1 | Fusion Odom | 300.0 | 4.000 | 2.000 | 1.00 | 0 |"),
+              std::string::npos)
+        << md;
+    // Over the seeds: mean (range), loops summed with their false count.
+    EXPECT_NE(md.find("## Over the seeds"), std::string::npos) << md;
+    EXPECT_NE(md.find("| cave | Fusion PGO | 1,2 | 2.000 (1.000-3.000) | 1.000 (0.500-1.500) | "
+                      "1.00 (1.00-1.00) | 12 (1) |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("| cave | Fusion Odom | 1,2 | 6.000 (4.000-8.000) |"), std::string::npos)
+        << md;
+    EXPECT_NE(md.find("| pier | Sonar PGO | 1,2 | 2.000 (2.000-2.000) | 1.000 (1.000-1.000) | "
+                      "1.00 (1.00-1.00) | 0 (?) |"),
+              std::string::npos)
+        << md;
+}
+
+TEST(ReportTest, NoSeedTableWithOneSeed) {
+    const json results =
+        Results({WithLoops(MakeRun("cave_s1", "cave_loop", 1, "fusion_pgo", 1.0), 5, 0)});
+    EXPECT_EQ(ReportMarkdown(results).find("## Over the seeds"), std::string::npos);
+}
+
+TEST(ReportTest, LengthScalingUsesTheScalingGroupsOwnRuns) {
+    json x1 = MakeRun("cave300_s1", "cave_loop", 1, "fusion_pgo", 0.1, "length", "scaling");
+    json x2 = MakeRun("cave600_s1", "cave_loop", 1, "fusion_pgo", 0.1, "length", "scaling");
+    json other = MakeRun("cave700_s1", "cave_loop", 1, "fusion_pgo", 0.1);  // an accuracy run
+    x1["result"]["trajectory"]["path_length_m"] = 300.0;
+    x2["result"]["trajectory"]["path_length_m"] = 600.0;
+    other["result"]["trajectory"]["path_length_m"] = 700.0;
+    x1["result"]["map_wall_s"] = 100.0;
+    x2["result"]["map_wall_s"] = 200.0;     // linear: b = 1
+    other["result"]["map_wall_s"] = 900.0;  // would bend the fit
+    const std::string md = ReportMarkdown(Results({x1, x2, other}));
+    EXPECT_NE(md.find("| cave300_s1/fusion_pgo/length | 300.0 | 100.0 |"), std::string::npos) << md;
+    EXPECT_NE(md.find("| cave600_s1/fusion_pgo/length | 600.0 | 200.0 |"), std::string::npos) << md;
+    EXPECT_EQ(md.find("| cave700_s1/fusion_pgo | 700.0 |"), std::string::npos) << md;
+    EXPECT_NE(md.find("**b = 1.00**"), std::string::npos) << md;
+
+    // With one scaling run, the accuracy runs of the same scene fill in.
+    const std::string fallback = ReportMarkdown(Results({x1, other}));
+    EXPECT_NE(fallback.find("| cave700_s1/fusion_pgo | 700.0 | 900.0 |"), std::string::npos)
+        << fallback;
+}
+
+}  // namespace
+}  // namespace sonarmap::bench
