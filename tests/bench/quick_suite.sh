@@ -22,22 +22,26 @@ grep -q "Peers on cave20s_s1" "$work/report.md"
 grep -q "Runs by commit: [0-9a-f]\{7\}" "$work/report.md"
 grep -q "load at start" "$work/report.md"
 
+# start_suite OUT MODES: a one-job accuracy suite in the background (its pid in bench_pid),
+# returning once its fusion_pgo run (the child whose spec is in `child`) has started.
+start_suite() {
+    "$sonarmap" bench --suite quick --out "$1" --data-dir "$work/data" --jobs 1 --quiet \
+        --groups accuracy --modes "$2" > "$1.log" 2>&1 &
+    bench_pid=$!
+    child="$1/runs/cave20s_s1.fusion_pgo/spec.json"
+    for _ in $(seq 1 600); do
+        pgrep -f "$child" > /dev/null && return 0
+        sleep 0.1
+    done
+    echo "the fusion_pgo run of the suite in $1 never started (or ended within 60 s)" >&2
+    cat "$1.log" >&2
+    exit 1
+}
+
 # A suite keeps each run as it ends: with one job, the VIO run is in results.json before the
 # next run starts; that run, killed from outside, is recorded as killed by its signal.
 partial="$work/partial"
-"$sonarmap" bench --suite quick --out "$partial" --data-dir "$work/data" --jobs 1 --quiet \
-    --groups accuracy --modes vio,fusion_pgo > "$partial.log" 2>&1 &
-bench_pid=$!
-child="$partial/runs/cave20s_s1.fusion_pgo/spec.json"
-for _ in $(seq 1 600); do
-    pgrep -f "$child" > /dev/null && break
-    sleep 0.1
-done
-if ! pgrep -f "$child" > /dev/null; then
-    echo "the second run of the partial suite never started (or ended within 60 s)" >&2
-    cat "$partial.log" >&2
-    exit 1
-fi
+start_suite "$partial" vio,fusion_pgo
 if ! grep -q '"id": "cave20s_s1/vio"' "$partial/results.json"; then
     echo "results.json lacks the finished VIO run while the next run is going" >&2
     exit 1
@@ -54,19 +58,7 @@ grep -q 'cave20s_s1/fusion_pgo: killed by signal 9' "$partial/report.md"
 # asks the kernel for SIGTERM when its harness ends): the run ends at once and leaves no
 # result. Without that the orphan maps on to its end (~5 s here) and writes its result.json.
 stopped="$work/stopped"
-"$sonarmap" bench --suite quick --out "$stopped" --data-dir "$work/data" --jobs 1 --quiet \
-    --groups accuracy --modes fusion_pgo > "$stopped.log" 2>&1 &
-bench_pid=$!
-child="$stopped/runs/cave20s_s1.fusion_pgo/spec.json"
-for _ in $(seq 1 600); do
-    pgrep -f "$child" > /dev/null && break
-    sleep 0.1
-done
-if ! pgrep -f "$child" > /dev/null; then
-    echo "the run of the stopped suite never started (or ended within 60 s)" >&2
-    cat "$stopped.log" >&2
-    exit 1
-fi
+start_suite "$stopped" fusion_pgo
 kill -KILL "$bench_pid"
 wait "$bench_pid" 2> /dev/null || true
 for _ in $(seq 1 300); do
