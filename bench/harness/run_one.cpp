@@ -46,15 +46,9 @@ json MeshJson(const engine::MeshEvaluation& m) {
             {"ghost_points", m.ghost_points}};
 }
 
-json LoopTruthJson(const engine::LoopMetrics& m) {
-    return {{"accepted", m.accepted},
-            {"false", m.false_loops},
-            {"false_translation_m", m.options.false_translation_m},
-            {"false_rotation_deg", m.options.false_rotation_deg},
-            {"max_translation_error_m", m.max_translation_error_m},
-            {"median_translation_error_m", m.median_translation_error_m},
-            {"max_rotation_error_deg", m.max_rotation_error_deg},
-            {"median_rotation_error_deg", m.median_rotation_error_deg}};
+// The "loops" object of eval.json (engine/eval_run.hpp), the one writer of those figures.
+json LoopTruthJson(const engine::EvalReport& eval) {
+    return json::parse(engine::EvalReportJsonText(eval))["loops"];
 }
 
 // Position error after the ATE's SE(3) alignment against distance along the true path, at
@@ -152,7 +146,7 @@ Result<json> RunPipeline(const RunSpec& spec, const io::Dataset& dataset,
     if (odo.ok()) j["odometry_trajectory"] = TrajectoryJson(*odo);
     if (eval->mesh) j["mesh"] = MeshJson(*eval->mesh);
     if (!eval->mesh_note.empty()) j["mesh_note"] = eval->mesh_note;
-    if (eval->loops) j["loop_truth"] = LoopTruthJson(*eval->loops);
+    if (eval->loops) j["loop_truth"] = LoopTruthJson(*eval);
     j["error_curve"] = ErrorCurve(pipeline->CorrectedTrajectory(), *truth, eval->trajectory);
     return j;
 }
@@ -302,16 +296,12 @@ Result<json> RunIcpPeer(const RunSpec& spec, const io::Dataset& dataset, const T
 }  // namespace
 
 Result<json> ScoreLoops(const std::string& run_dir, const std::string& dataset_dir) {
-    const Result<io::Dataset> dataset = io::Dataset::Open(dataset_dir);
-    if (!dataset.ok()) return dataset.status();
-    const Result<Trajectory> truth = dataset->LoadGroundTruth();
-    if (!truth.ok()) return truth.status();
-    std::vector<double> stamps;
-    for (const auto& scan : dataset->scans()) stamps.push_back(scan.stamp_s);
-    const Result<engine::LoopMetrics> loops =
-        engine::EvaluateLoops(run_dir + "/loops.csv", stamps, *truth);
-    if (!loops.ok()) return loops.status();
-    return LoopTruthJson(*loops);
+    engine::EvalOptions options;
+    options.mesh = false;  // the mesh was scored when the run was made
+    const Result<engine::EvalReport> eval = engine::EvaluateRun(run_dir, dataset_dir, options);
+    if (!eval.ok()) return eval.status();
+    if (!eval->loops) return NotFound(run_dir + "/loops.csv: not found");
+    return LoopTruthJson(*eval);
 }
 
 Result<json> RunOne(const RunSpec& spec, const std::string& dataset_dir,

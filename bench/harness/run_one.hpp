@@ -19,8 +19,8 @@ namespace sonarmap::bench {
 [[nodiscard]] Result<nlohmann::json> RunOne(const RunSpec& spec, const std::string& dataset_dir,
                                             const std::string& run_dir);
 
-// The "loop_truth" figures of a finished PGO run: `run_dir`/loops.csv against the dataset's
-// ground truth. For runs made before the harness scored loops, from their own outputs.
+// The "loop_truth" figures of a finished PGO run (eval.json's "loops": `run_dir`/loops.csv
+// against the dataset's ground truth). For runs made before the harness scored loops.
 [[nodiscard]] Result<nlohmann::json> ScoreLoops(const std::string& run_dir,
                                                 const std::string& dataset_dir);
 

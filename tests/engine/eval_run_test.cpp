@@ -291,6 +291,55 @@ void ExpectError(const Result<EvalReport>& r, const std::string& part) {
     EXPECT_NE(r.status().message().find(part), std::string::npos) << r.status().ToString();
 }
 
+// loops.csv of a map folder: one accepted loop 4 -> 0 written `shift_m` off the truth along the
+// target's x, and a rejected candidate (which does not count).
+void WriteLoops(const fs::path& dir, double shift_m) {
+    Eigen::Isometry3d T = TruePose(0, false).inverse() * TruePose(4, false);
+    T.translation().x() += shift_m;
+    const Eigen::Quaterniond q(T.rotation());
+    std::string row = "4,0,4,0,1.0,1,accepted,0.9,0.9,0.1,10";
+    for (double v : {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(),
+                     q.z(), q.w()}) {
+        row += "," + std::to_string(v);
+    }
+    WriteText(dir / "loops.csv",
+              "query,target,query_scan,target_scan,distance_m,accepted,reason,inlier_ratio,"
+              "overlap,constraint_ratio,iterations,tx,ty,tz,qx,qy,qz,qw\n" +
+                  row + "\n3,0,3,0,1.0,0,overlap,0.1,0.1,0.1,5,0,0,0,0,0,0,1\n");
+}
+
+TEST_F(EvalRunTest, AcceptedLoopsAreScoredAgainstTheTruthIntoEvalJson) {
+    const fs::path out = Out("with_loops");
+    WriteRun(out, false);
+    const Result<EvalReport> none = EvaluateRun(out.string(), Dataset());
+    ASSERT_TRUE(none.ok()) << none.status().ToString();
+    EXPECT_FALSE(none->loops);  // no loops.csv: no loop figures, and eval.json says null
+    EXPECT_TRUE(nlohmann::json::parse(EvalReportJsonText(*none))["loops"].is_null());
+
+    WriteLoops(out, 0.6);  // more than 0.5 m off: false
+    const Result<EvalReport> r = EvaluateRun(out.string(), Dataset());
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_TRUE(r->loops);
+    const nlohmann::json j = nlohmann::json::parse(EvalReportJsonText(*r))["loops"];
+    EXPECT_EQ(j["candidates"].get<int>(), 2);
+    EXPECT_EQ(j["accepted"].get<int>(), 1);
+    EXPECT_EQ(j["false"].get<int>(), 1);
+    EXPECT_NEAR(j["max_translation_error_m"].get<double>(), 0.6, 1e-4);
+    EXPECT_EQ(j["file"].get<std::string>(), (out / "loops.csv").string());
+
+    WriteLoops(out, 0.2);  // within the rule: a true loop
+    const Result<EvalReport> good = EvaluateRun(out.string(), Dataset());
+    ASSERT_TRUE(good.ok()) << good.status().ToString();
+    EXPECT_EQ(good->loops->false_loops, 0u);
+
+    // A malformed loops.csv fails the evaluation with its line, not a silent skip.
+    WriteText(out / "loops.csv",
+              "query,target,query_scan,target_scan,distance_m,accepted,reason,inlier_ratio,"
+              "overlap,constraint_ratio,iterations,tx,ty,tz,qx,qy,qz,qw\n"
+              "4,0,9,0,1.0,1,accepted,0.9,0.9,0.1,10,0,0,0,0,0,0,1\n");
+    ExpectError(EvaluateRun(out.string(), Dataset()), "loops.csv:2:");
+}
+
 TEST_F(EvalRunTest, HostileInputsAreClearErrors) {
     const fs::path out = Out("hostile");
     WriteRun(out, false);
