@@ -496,9 +496,11 @@ Result<std::vector<std::string>> WritePlots(const json& results, const std::stri
     const render::Rgb colors[] = {
         {120, 120, 120}, {200, 60, 40}, {240, 150, 30}, {40, 110, 200}, {30, 160, 80}};
     const std::map<std::string, const json*> runs = OkRuns(results);
-    int plotted = 0;
+    std::vector<std::string> scenes_plotted;  // one plot per scene: its first seed's dataset
     for (const std::string& key : AccuracyDatasets(results)) {
-        if (plotted++ >= 3) break;
+        const std::string scene = SceneOf(key);
+        if (std::find(scenes_plotted.begin(), scenes_plotted.end(), scene) != scenes_plotted.end())
+            continue;
         std::vector<render::PlotSeries> series;
         for (int m = 0; m < 5; ++m) {
             const json* r = Find(runs, key + "/" + kModeIds[m]);
@@ -512,6 +514,7 @@ Result<std::vector<std::string>> WritePlots(const json& results, const std::stri
             if (s.x.size() >= 2) series.push_back(s);
         }
         if (series.empty()) continue;
+        scenes_plotted.push_back(scene);
         render::PlotOptions o;
         o.title = key + ": position error along the dive (SE(3)-aligned)";
         o.x_label = "distance along the true path, m";

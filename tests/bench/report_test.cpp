@@ -1,9 +1,12 @@
 // The benchmark report from a hand-made results.json (bench/harness/report.hpp): the false-loop
-// cells, the table over seeds and the choice of length-scaling points, each with known figures.
+// cells, the table over seeds, the choice of length-scaling points, each with known figures, and
+// which error plots are drawn.
 #include "bench/harness/report.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -110,6 +113,33 @@ TEST(ReportTest, LengthScalingUsesTheScalingGroupsOwnRuns) {
     const std::string fallback = ReportMarkdown(Results({x1, other}));
     EXPECT_NE(fallback.find("| cave700_s1/fusion_pgo | 700.0 | 900.0 |"), std::string::npos)
         << fallback;
+}
+
+TEST(ReportTest, OneErrorPlotPerSceneFromItsFirstSeed) {
+    std::vector<json> runs;
+    for (const char* scene : {"cave300", "cave700", "cavern", "pier", "container"}) {
+        for (int seed = 1; seed <= 2; ++seed) {
+            json r = MakeRun(std::string(scene) + "_s" + std::to_string(seed), scene, seed,
+                             "fusion_pgo", 0.1);
+            r["result"]["error_curve"] = {{0.0, 0.0}, {100.0, 0.5}, {200.0, 0.2}};
+            runs.push_back(r);
+        }
+    }
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                      ("sonarmap_report_test_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    const Result<std::vector<std::string>> plots = WritePlots(Results(runs), dir.string());
+    ASSERT_TRUE(plots.ok()) << plots.status().ToString();
+    std::vector<std::string> errors;
+    for (const std::string& p : *plots) {
+        if (p.rfind("error_", 0) == 0) errors.push_back(p);
+        EXPECT_TRUE(std::filesystem::is_regular_file(dir / p)) << p;
+    }
+    const std::vector<std::string> expected = {"error_cave300_s1.png", "error_cave700_s1.png",
+                                               "error_cavern_s1.png", "error_pier_s1.png",
+                                               "error_container_s1.png"};
+    EXPECT_EQ(errors, expected);
+    std::filesystem::remove_all(dir);
 }
 
 }  // namespace
