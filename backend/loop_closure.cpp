@@ -1,6 +1,7 @@
 #include "backend/loop_closure.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -230,6 +231,7 @@ std::vector<LoopCandidate> LoopCloser::Process(
     for (const auto& [distance, target] : nearby) {
         if (static_cast<int>(tried.size()) >= config_.max_candidates) break;
         if (InAcceptedRegion(query, target)) break;  // this region is closed already
+        const auto verify_start = std::chrono::steady_clock::now();
         LoopCandidate candidate =
             Verify(keyframes, T_world_keyframe, path_length_m[query] - path_length_m[target], query,
                    target);
@@ -240,6 +242,8 @@ std::vector<LoopCandidate> LoopCloser::Process(
                 candidate.reason = why;
             }
         }
+        candidate.verify_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - verify_start).count();
         tried.push_back(candidate);
         if (candidate.accepted) {
             Remember({query, target, candidate.T_target_query});

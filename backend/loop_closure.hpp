@@ -88,6 +88,7 @@ struct LoopCandidate {
     double overlap = 0.0;
     double constraint_ratio = 0.0;
     int iterations = 0;
+    double verify_s = 0.0;  // steady-clock time of its verification (set by LoopCloser::Process)
     // Information of the pose graph's loop error [e_p; e_q] (backend/pose_graph.hpp) from the
     // ICP Hessian: weak where the geometry could slide or roll (see LoopInformation).
     Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Identity();

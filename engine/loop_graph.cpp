@@ -56,6 +56,7 @@ struct LoopGraph::Impl {
     int accepted = 0;
     int optimizations = 0;
     double search_verify_s = 0.0;
+    double verify_s = 0.0;  // of search_verify_s: the candidates' verification
     double optimize_s = 0.0;
 };
 
@@ -113,6 +114,7 @@ Result<KeyframeUpdate> LoopGraph::AddKeyframe(const std::vector<frontend::Keyfra
     const backend::Matrix6d fixed_information =
         backend::InformationFromSigmas(s.config.loop_sigma_m, s.config.loop_sigma_deg * kDegToRad);
     for (const backend::LoopCandidate& candidate : update.candidates) {
+        s.verify_s += candidate.verify_s;
         s.candidates.push_back(candidate);
         if (!candidate.accepted) continue;
         SONARMAP_RETURN_IF_ERROR(s.graph.AddLoopEdge(
@@ -140,6 +142,7 @@ const std::vector<backend::LoopCandidate>& LoopGraph::candidates() const {
 int LoopGraph::accepted() const { return impl_->accepted; }
 int LoopGraph::optimizations() const { return impl_->optimizations; }
 double LoopGraph::search_verify_s() const { return impl_->search_verify_s; }
+double LoopGraph::verify_s() const { return impl_->verify_s; }
 double LoopGraph::optimize_s() const { return impl_->optimize_s; }
 
 Result<Trajectory> CorrectScanPoses(const Trajectory& T_world_sonar_odometry,
@@ -195,6 +198,7 @@ Result<LoopGraphResult> CloseLoops(const OdometryRunResult& odometry,
     result.accepted = graph->accepted();
     result.optimizations = graph->optimizations();
     result.search_verify_s = graph->search_verify_s();
+    result.verify_s = graph->verify_s();
     result.optimize_s = graph->optimize_s();
     Result<Trajectory> corrected =
         CorrectScanPoses(odometry.T_world_sonar, keyframes, result.T_world_keyframe);

@@ -85,6 +85,7 @@ class LoopGraph {
     int accepted() const;
     int optimizations() const;
     double search_verify_s() const;  // inside the loop search and verification
+    double verify_s() const;         // of it, inside the candidates' verification
     double optimize_s() const;       // inside Ceres
 
   private:
@@ -106,6 +107,7 @@ struct LoopGraphResult {
     int accepted = 0;
     int optimizations = 0;
     double search_verify_s = 0.0;
+    double verify_s = 0.0;  // of search_verify_s: the candidates' verification
     double optimize_s = 0.0;
     Trajectory T_world_sonar;  // every scan, corrected
 };

@@ -117,6 +117,7 @@ struct Pipeline::Impl {
         summary.loops_accepted = graph.accepted();
         summary.optimizations = graph.optimizations();
         summary.search_verify_s = graph.search_verify_s();
+        summary.verify_s = graph.verify_s();
         summary.optimize_s = graph.optimize_s();
         return update;
     }
@@ -441,6 +442,7 @@ PipelineSummary Pipeline::Summary() const {
     summary.loops_accepted = graph.accepted();
     summary.optimizations = graph.optimizations();
     summary.search_verify_s = graph.search_verify_s();
+    summary.verify_s = graph.verify_s();
     summary.optimize_s = graph.optimize_s();
     if (impl_->volume) {
         const volume::VolumeStats stats = impl_->volume->Stats();

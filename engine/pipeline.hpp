@@ -88,6 +88,7 @@ struct PipelineSummary {
     // whole of Odometry::Register, preprocess_s the Preprocess() part of it.
     double preprocess_s = 0.0;
     double search_verify_s = 0.0;  // loop search and verification (one call in the backend)
+    double verify_s = 0.0;         // of search_verify_s: the candidates' verification (ICP)
     double optimize_s = 0.0;
     double integrate_s = 0.0;  // online integration and rebuilds
     double mesh_s = 0.0;       // the last ExtractMesh()

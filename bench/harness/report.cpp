@@ -302,9 +302,10 @@ void AblationTable(const json& results, const std::map<std::string, const json*>
 void SpeedTable(const json& results, std::string* md) {
     *md +=
         "## Speed: ms per scan by stage, whole-run rates\n\n| run | scans | preprocess | "
-        "odometry | loop search + verification | optimization | integration | meshing | "
-        "scans/s | real-time factor | peak RSS MB | load at start |\n| --- | --- | --- | --- | "
-        "--- | --- | --- | --- | --- | --- | --- | --- |\n";
+        "odometry | loop search + verification | of it: search | of it: verification | "
+        "optimization | integration | meshing | scans/s | real-time factor | peak RSS MB | "
+        "load at start |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | "
+        "--- | --- | --- |\n";
     for (const json& r : results.value("runs", json::array())) {
         if (!r.value("ok", false) || r["spec"]["peer"] != "") continue;
         const double n = Num(r, "/result/scans");
@@ -313,9 +314,9 @@ void SpeedTable(const json& results, std::string* md) {
         };
         *md += "| " + r["spec"]["id"].get<std::string>() + " | " + F(n, 0) + " | " +
                ms("preprocess") + " | " + ms("odometry") + " | " +
-               ms("loop_search_and_verification") + " | " + ms("optimization") + " | " +
-               ms("integration") + " | " + ms("meshing") + " | " +
-               F(Num(r, "/result/scans_per_s"), 1) + " | " +
+               ms("loop_search_and_verification") + " | " + ms("loop_search") + " | " +
+               ms("verification") + " | " + ms("optimization") + " | " + ms("integration") + " | " +
+               ms("meshing") + " | " + F(Num(r, "/result/scans_per_s"), 1) + " | " +
                F(Num(r, "/result/real_time_factor"), 2) + "x | " + F(PeakMb(r), 0) + " | " +
                (r["process"].contains("load_average_start")
                     ? F(Num(r, "/process/load_average_start"), 1)
@@ -326,7 +327,10 @@ void SpeedTable(const json& results, std::string* md) {
         "\nStages: steady-clock time summed inside `engine::Pipeline` (`PipelineSummary`), "
         "per scan of the run. `odometry` is registration and local-map update (Register "
         "minus Preprocess). Loop search and verification are one backend call "
-        "(`LoopCloser::Process`) and are timed together. Integration is the deferred fusion "
+        "(`LoopCloser::Process`), timed as a whole; inside it each candidate's verification "
+        "(scan-to-submap ICP and the consistency check) is timed, and search is the rest (the "
+        "distance scan over the keyframes and the region rule). Runs made before that split "
+        "show - in its two columns. Integration is the deferred fusion "
         "of the whole dive at Finish (as `sonarmap map`). scans/s and the real-time factor "
         "(dataset duration / wall) use the wall time of reading, mapping and the final "
         "optimisation (not meshing and writing). Peak RSS: `ru_maxrss` from `wait4` of the "

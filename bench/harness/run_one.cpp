@@ -94,6 +94,8 @@ json StagesJson(const engine::PipelineSummary& s) {
     return {{"preprocess", s.preprocess_s},
             {"odometry", s.odometry.odometry_s - s.preprocess_s},  // registration and local map
             {"loop_search_and_verification", s.search_verify_s},
+            {"loop_search", s.search_verify_s - s.verify_s},  // the distance scan and its rules
+            {"verification", s.verify_s},                     // scan-to-submap ICP and Eq. (C)
             {"optimization", s.optimize_s},
             {"integration", s.integrate_s},
             {"meshing", s.mesh_s}};

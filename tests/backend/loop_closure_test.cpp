@@ -182,6 +182,7 @@ TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
     for (const LoopCandidate& c : tried) {
         EXPECT_LE(c.target, 15);
         EXPECT_LE(c.distance_m, config.search_radius_m);
+        EXPECT_GT(c.verify_s, 0.0) << "each tried candidate carries its verification time";
     }
     ASSERT_TRUE(tried.back().accepted) << tried.back().reason;
     // The estimates are the truth here: the verified pose must stay a true loop (the issue's

@@ -115,6 +115,22 @@ TEST(ReportTest, LengthScalingUsesTheScalingGroupsOwnRuns) {
         << fallback;
 }
 
+TEST(ReportTest, SpeedTableSplitsLoopSearchFromVerificationWhereRecorded) {
+    json split = MakeRun("cave_s1", "cave_loop", 1, "fusion_pgo", 0.1);
+    split["result"]["stages_s"] = {
+        {"loop_search_and_verification", 2.0}, {"loop_search", 0.5}, {"verification", 1.5}};
+    json old = MakeRun("pier_s1", "pier", 1, "fusion_pgo", 0.1);  // made before the split
+    old["result"]["stages_s"] = {{"loop_search_and_verification", 3.0}};
+    const std::string md = ReportMarkdown(Results({split, old}));
+    EXPECT_NE(md.find("of it: search | of it: verification |"), std::string::npos) << md;
+    // 1000 scans: ms per scan = 1e3 * s / 1000.
+    EXPECT_NE(md.find("| cave_s1/fusion_pgo | 1000 | - | - | 2.00 | 0.50 | 1.50 |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("| pier_s1/fusion_pgo | 1000 | - | - | 3.00 | - | - |"), std::string::npos)
+        << md;
+}
+
 TEST(ReportTest, OneErrorPlotPerSceneFromItsFirstSeed) {
     std::vector<json> runs;
     for (const char* scene : {"cave300", "cave700", "cavern", "pier", "container"}) {

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "engine/dataset_run.hpp"
 #include "engine/mesh_metrics.hpp"
@@ -180,6 +182,9 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     EXPECT_GT(online_mesh_vertices_, 0u) << "the online mesh is usable";
     const PipelineSummary summary = pipeline->Summary();
     ASSERT_GT(summary.loops_accepted, 0);
+    // The loop stage's time splits into verification and the search around it.
+    EXPECT_GT(summary.verify_s, 0.0);
+    EXPECT_LE(summary.verify_s, summary.search_verify_s);
     EXPECT_EQ(summary.volume_rebuilds, 1u) << "moved once, at Finish()";
     EXPECT_EQ(summary.integrated_scans, dataset->ScanCount());
     EXPECT_FALSE(log_->empty()) << "accepted loops are logged";
@@ -202,6 +207,12 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
                              "mesh.ply", "map.vdb", "report.json"}) {
         EXPECT_TRUE(fs::exists(out / file)) << file;
     }
+    std::ifstream report_file(out / "report.json");
+    const nlohmann::json report = nlohmann::json::parse(report_file, nullptr, false);
+    ASSERT_FALSE(report.is_discarded()) << "report.json parses";
+    EXPECT_DOUBLE_EQ(report["timings_s"]["verification"].get<double>(), summary.verify_s);
+    EXPECT_DOUBLE_EQ(report["timings_s"]["loop_search"].get<double>(),
+                     summary.search_verify_s - summary.verify_s);
     fs::remove_all(out);
 }
 
