@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "engine/metrics_json.hpp"
 #include "io/atomic_file.hpp"
 #include "io/dataset.hpp"
 #include "io/ply.hpp"
@@ -330,21 +331,7 @@ std::string EvalReportJsonText(const EvalReport& r) {
         j["mesh"] = nullptr;
     }
     j["mesh_note"] = r.mesh_note;
-    if (r.loops) {
-        const LoopMetrics& l = *r.loops;
-        j["loops"] = {{"file", r.loops_file},
-                      {"candidates", l.candidates},
-                      {"accepted", l.accepted},
-                      {"false", l.false_loops},
-                      {"false_translation_m", l.options.false_translation_m},
-                      {"false_rotation_deg", l.options.false_rotation_deg},
-                      {"max_translation_error_m", l.max_translation_error_m},
-                      {"median_translation_error_m", l.median_translation_error_m},
-                      {"max_rotation_error_deg", l.max_rotation_error_deg},
-                      {"median_rotation_error_deg", l.median_rotation_error_deg}};
-    } else {
-        j["loops"] = nullptr;
-    }
+    j["loops"] = r.loops ? LoopMetricsJson(*r.loops, r.loops_file) : nlohmann::json(nullptr);
     return j.dump(2) + "\n";
 }
 

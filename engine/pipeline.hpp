@@ -97,6 +97,9 @@ struct PipelineSummary {
     double graph_wait_s = 0.0;
     size_t volume_memory_bytes = 0;  // grids and stored scans
     bool finished = false;
+
+    // Of search_verify_s, the rest around the verification: the distance scan and its rules.
+    double search_s() const { return search_verify_s - verify_s; }
 };
 
 // Options of Save(): what report.json says about where the data came from.

@@ -60,7 +60,7 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
     report["timings_s"] = {{"preprocess", s.preprocess_s},
                            {"odometry", s.odometry.odometry_s},
                            {"loop_search_and_verification", s.search_verify_s},
-                           {"loop_search", s.search_verify_s - s.verify_s},
+                           {"loop_search", s.search_s()},
                            {"verification", s.verify_s},
                            {"optimization", s.optimize_s},
                            {"integration", s.integrate_s},

@@ -8,6 +8,7 @@
 #include "engine/dataset_run.hpp"
 #include "engine/eval_run.hpp"
 #include "engine/mesh_metrics.hpp"
+#include "engine/metrics_json.hpp"
 #include "engine/pipeline.hpp"
 #include "engine/trajectory_metrics.hpp"
 #include "frontend/preprocess.hpp"
@@ -46,9 +47,9 @@ json MeshJson(const engine::MeshEvaluation& m) {
             {"ghost_points", m.ghost_points}};
 }
 
-// The "loops" object of eval.json (engine/eval_run.hpp), the one writer of those figures.
+// The "loops" object of eval.json (engine/metrics_json.hpp).
 json LoopTruthJson(const engine::EvalReport& eval) {
-    return json::parse(engine::EvalReportJsonText(eval))["loops"];
+    return engine::LoopMetricsJson(*eval.loops, eval.loops_file);
 }
 
 // Position error after the ATE's SE(3) alignment against distance along the true path, at
@@ -94,8 +95,8 @@ json StagesJson(const engine::PipelineSummary& s) {
     return {{"preprocess", s.preprocess_s},
             {"odometry", s.odometry.odometry_s - s.preprocess_s},  // registration and local map
             {"loop_search_and_verification", s.search_verify_s},
-            {"loop_search", s.search_verify_s - s.verify_s},  // the distance scan and its rules
-            {"verification", s.verify_s},                     // scan-to-submap ICP and Eq. (C)
+            {"loop_search", s.search_s()},
+            {"verification", s.verify_s},  // scan-to-submap ICP and Eq. (C)
             {"optimization", s.optimize_s},
             {"integration", s.integrate_s},
             {"meshing", s.mesh_s}};

@@ -211,8 +211,7 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     const nlohmann::json report = nlohmann::json::parse(report_file, nullptr, false);
     ASSERT_FALSE(report.is_discarded()) << "report.json parses";
     EXPECT_DOUBLE_EQ(report["timings_s"]["verification"].get<double>(), summary.verify_s);
-    EXPECT_DOUBLE_EQ(report["timings_s"]["loop_search"].get<double>(),
-                     summary.search_verify_s - summary.verify_s);
+    EXPECT_DOUBLE_EQ(report["timings_s"]["loop_search"].get<double>(), summary.search_s());
     fs::remove_all(out);
 }
 
