@@ -108,6 +108,17 @@ BENCHMARK_CAPTURE(BM_Volume, cones_coarse_validated,
     ->Iterations(1)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
+// The default without Eq. 2c (silence at a surface scaled by incidence): its cost.
+volume::VolumeConfig NoSilenceIncidence() {
+    volume::VolumeConfig c = Config(true, volume::CarveMode::kCoarse, true, true);
+    c.silence_incidence = false;
+    return c;
+}
+BENCHMARK_CAPTURE(BM_Volume, cones_coarse_validated_no_eq2c, NoSilenceIncidence())
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Volume, cones_coarse, Config(true, volume::CarveMode::kCoarse, false, true))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)

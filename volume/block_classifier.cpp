@@ -85,7 +85,7 @@ BallClass BlockClassifier::Classify(const Eigen::Vector3f& c, float radius, Regi
         const PreparedScan::Tile s = scan_.SummarizeCounts(x0, y0, x1, y1);
         if (s.no_returns == 0 || dc - radius > range_max_m_) return out;  // nobody speaks
         if (s.echoes == 0) {  // only silent pixels: the free case below
-            out.free_dl = l_noret_;
+            out.free_dl = out.free_silent_dl = l_noret_;
             out.region = Region::kFree;
         } else if (heard()) {
             out.region = Region::kBehind;
@@ -110,6 +110,7 @@ BallClass BlockClassifier::Classify(const Eigen::Vector3f& c, float radius, Regi
         if (s.echoes == 0 || dmax < s.min_range_m - band_m_) {
             const float n = static_cast<float>(s.echoes + s.no_returns);
             out.free_dl = (s.echoes * l_miss_ + s.no_returns * l_noret_) / n;
+            out.free_silent_dl = s.no_returns * l_noret_ / n;
             out.region = Region::kFree;
             return out;
         }

@@ -36,9 +36,10 @@ enum class Region { kSkip, kFree, kBehind, kMixed };
 
 struct BallClass {
     Region region = Region::kSkip;
-    float free_dl = 0.0f;       // kFree: the log-odds change of every voxel
-    float free_below_m = 0.0f;  // kMixed: voxels nearer than this only take free space (header)
-    bool tsdf_reach = false;    // some fitted surface's TSDF band meets the ball (Eq. 3)
+    float free_dl = 0.0f;         // kFree: the log-odds change of every voxel
+    float free_silent_dl = 0.0f;  // kFree: the silent pixels' part of free_dl
+    float free_below_m = 0.0f;    // kMixed: voxels nearer than this only take free space (header)
+    bool tsdf_reach = false;      // some fitted surface's TSDF band meets the ball (Eq. 3)
 };
 
 // Shortcuts that skip voxels whose update is known to be empty or simple; the grids are the same

@@ -71,7 +71,10 @@ BlockUpdater::BlockUpdater(const PreparedScan& scan, const SensorModel& sensor,
       min_range_m_(static_cast<float>(0.5 * sensor.range_min_m)),
       l_min_(static_cast<float>(config.log_odds_min)),
       skip_clamped_(shortcuts.skip_clamped_free && config.log_odds_miss <= 0.0 &&
-                    config.log_odds_no_return <= 0.0) {
+                    config.log_odds_no_return <= 0.0),
+      silence_incidence_(config.silence_incidence && config.log_odds_no_return < 0.0),
+      silent_full_cos_(static_cast<float>(std::cos(config.silent_full_deg * M_PI / 180.0))),
+      silent_none_cos_(static_cast<float>(std::cos(config.silent_none_deg * M_PI / 180.0))) {
     params_.band_m = static_cast<float>(config.noise_band_m);
     params_.truncation_m = static_cast<float>(config.TruncationM());
     params_.range_max_m = static_cast<float>(sensor.range_max_m);
@@ -91,7 +94,8 @@ size_t BlockUpdater::Update(const FineBlock& block) const {
     f.ax = vs * R.col(0), f.ay = vs * R.col(1), f.az = vs * R.col(2);
     if (config_.carve == CarveMode::kFine) return Voxels(block.leaves, f, 0, 0, 0, kDim, 0.0f);
     if (block.ball.region == Region::kFree) {
-        return UniformFree(block.leaves, 0, 0, 0, kDim, block.ball.free_dl);
+        return UniformFree(block.leaves, f, 0, 0, 0, kDim, block.ball.free_dl,
+                           block.ball.free_silent_dl);
     }
     return Split(block.leaves, f, 0, 0, 0, kDim, block.ball.region);
 }
@@ -119,7 +123,7 @@ size_t BlockUpdater::Octant(const BlockLeaves& b, const Frame& f, int i0, int j0
         case Region::kSkip:
             return 0;
         case Region::kFree:
-            return UniformFree(b, i0, j0, k0, size, ball.free_dl);
+            return UniformFree(b, f, i0, j0, k0, size, ball.free_dl, ball.free_silent_dl);
         case Region::kBehind:
             if (size <= 2) return VoxelsBehind(b, f, i0, j0, k0, size);
             break;
@@ -130,15 +134,47 @@ size_t BlockUpdater::Octant(const BlockLeaves& b, const Frame& f, int i0, int j0
     return Split(b, f, i0, j0, k0, size, ball.region);
 }
 
-// Free space over a cube of voxels: Eq. (2) with one dL, and Eq. (4).
-size_t BlockUpdater::UniformFree(const BlockLeaves& b, int i0, int j0, int k0, int size,
-                                 float dl) const {
+// Free space over a cube of voxels: Eq. (2) with one dL (Eq. 2c where a surface is held), and
+// Eq. (4).
+size_t BlockUpdater::UniformFree(const BlockLeaves& b, const Frame& f, int i0, int j0, int k0,
+                                 int size, float dl, float silent_dl) const {
     for (int i = i0; i < i0 + size; ++i) {
         for (int j = j0; j < j0 + size; ++j) {
-            for (int k = k0; k < k0 + size; ++k) update_.Apply(b, Offset(i, j, k), dl, 0, 0);
+            for (int k = k0; k < k0 + size; ++k) {
+                const openvdb::Index off = Offset(i, j, k);
+                update_.Apply(b, off, WithSilence(b, f, off, dl, silent_dl), 0, 0);
+            }
         }
     }
     return static_cast<size_t>(size * size * size);
+}
+
+// Eq. (2c): how strongly a surface held at the voxel would have echoed its beam, from the angle
+// between the beam (the voxel's sonar-frame position) and the TSDF gradient (central differences
+// over the voxel's own leaf, one-sided at its faces, only neighbours that hold data): 1 up to
+// silent_full_deg, 0 beyond silent_none_deg, linear in the cosine between. Without a gradient the
+// voxel's surface orientation is unknown and silence counts in full.
+float BlockUpdater::SilenceWeight(const BlockLeaves& b, const Frame& f, openvdb::Index off) const {
+    const int idx[3] = {static_cast<int>(off >> 6), static_cast<int>((off >> 3) & 7),
+                        static_cast<int>(off & 7)};
+    const Eigen::Vector3f p =
+        f.p0 + float(idx[0]) * f.ax + float(idx[1]) * f.ay + float(idx[2]) * f.az;
+    const int stride[3] = {64, 8, 1};
+    float g[3];
+    for (int a = 0; a < 3; ++a) {
+        const bool lo = idx[a] > 0 && b.W[off - stride[a]] > 0.0f;
+        const bool hi = idx[a] < kDim - 1 && b.W[off + stride[a]] > 0.0f;
+        const float d_lo = lo ? b.D[off - stride[a]] : b.D[off];
+        const float d_hi = hi ? b.D[off + stride[a]] : b.D[off];
+        g[a] = (lo && hi) ? 0.5f * (d_hi - d_lo) : d_hi - d_lo;
+    }
+    // Index axes are world axes; the sonar frame's rotation carries the gradient into p's.
+    const Eigen::Vector3f n = T_sonar_world_.linear() * Eigen::Vector3f(g[0], g[1], g[2]);
+    const float nn = n.squaredNorm(), pp = p.squaredNorm();
+    if (!(nn > 1e-12f) || !(pp > 0.0f)) return 1.0f;
+    const float cos_incidence = std::abs(n.dot(p)) / std::sqrt(nn * pp);
+    return std::clamp((cos_incidence - silent_none_cos_) / (silent_full_cos_ - silent_none_cos_),
+                      0.0f, 1.0f);
 }
 
 // Eqs. (2)-(4) voxel by voxel over a cube (volume/integrator.cpp). Voxels nearer than
@@ -177,17 +213,20 @@ size_t BlockUpdater::Voxels(const BlockLeaves& b, const Frame& f, int i0, int j0
             // Eq. (2) from p's cone window: the two common cases precomputed.
             const float near = cones.near_m[ps], far = cones.far_m[ps];
             bool speaks = false;
-            float dl = 0.0f;
+            float dl = 0.0f, silent_dl = 0.0f;
             if (carve && (near <= 0.0f || d < near - band)) {
                 speaks = d < range_max && (near > 0.0f || cones.silent_g[ps] > 0.0f);
-                dl = cones.free_dl[ps];
+                dl = cones.free_dl[ps], silent_dl = cones.free_silent_dl[ps];
             } else if (near > 0.0f && d > far + band) {
                 speaks = carve && cones.silent_g[ps] > 0.0f && d < range_max;
-                dl = cones.behind_dl[ps];
+                dl = silent_dl = cones.behind_dl[ps];
             } else if (near > 0.0f && (carve || d >= near - trunc)) {
-                speaks = cones.DeltaLogOdds(pix, d, params_, &dl);
+                speaks = cones.DeltaLogOdds(pix, d, params_, &dl, &silent_dl);
             }
             if (!speaks && w_new <= 0.0f) continue;
+            if (speaks) {
+                dl = WithSilence(b, f, off, dl, silent_dl);
+            }
             update_.Apply(b, off, speaks ? dl : 0.0f, w_new, sdf);
             ++changed;
         }
@@ -230,7 +269,7 @@ size_t BlockUpdater::VoxelsBehind(const BlockLeaves& b, const Frame& f, int i0, 
             const size_t ps = static_cast<size_t>(py * w + px);
             if (!(cones.silent_g[ps] > 0.0f)) continue;
             const float dl = cones.count[ps] > 0 ? cones.behind_dl[ps] : cones.free_dl[ps];
-            update_.Apply(b, off, dl, 0.0f, 0.0f);
+            update_.Apply(b, off, WithSilence(b, f, off, dl, dl), 0.0f, 0.0f);
             ++changed;
         }
     }

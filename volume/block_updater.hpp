@@ -46,11 +46,22 @@ class BlockUpdater {
                   Region parent) const;
     size_t Split(const BlockLeaves& b, const Frame& f, int i0, int j0, int k0, int size,
                  Region parent) const;
-    size_t UniformFree(const BlockLeaves& b, int i0, int j0, int k0, int size, float dl) const;
+    size_t UniformFree(const BlockLeaves& b, const Frame& f, int i0, int j0, int k0, int size,
+                       float dl, float silent_dl) const;
     size_t Voxels(const BlockLeaves& b, const Frame& f, int i0, int j0, int k0, int size,
                   float free_below_m) const;
     size_t VoxelsBehind(const BlockLeaves& b, const Frame& f, int i0, int j0, int k0,
                         int size) const;
+    // Eq. (2c): `dl` with its silent pixels' part `silent_dl` scaled by SilenceWeight() at a voxel
+    // that holds TSDF data. (Only within two voxels of the zero crossing was tried: D is a range
+    // difference, which at grazing incidence is many voxels for a voxel next to the floor, and
+    // the container's floor kept 82.1 % instead of 87.4 % at 1000 scans.)
+    float WithSilence(const BlockLeaves& b, const Frame& f, openvdb::Index off, float dl,
+                      float silent_dl) const {
+        if (!silence_incidence_ || silent_dl == 0.0f || !(b.W[off] > 0.0f)) return dl;
+        return dl - (1.0f - SilenceWeight(b, f, off)) * silent_dl;
+    }
+    float SilenceWeight(const BlockLeaves& b, const Frame& f, openvdb::Index off) const;
     // At the free clamp with no TSDF data: a free-only update leaves the voxel unchanged.
     bool Clamped(const BlockLeaves& b, openvdb::Index off) const {
         return b.W[off] <= 0.0f && b.L[off] <= l_min_ && b.occupancy->isValueOn(off);
@@ -65,6 +76,8 @@ class BlockUpdater {
     Eigen::Isometry3f T_sonar_world_;
     float range_far_m_, min_range_m_, l_min_;
     bool skip_clamped_;  // shortcuts.skip_clamped_free, when misses and no-returns are <= 0
+    bool silence_incidence_;
+    float silent_full_cos_, silent_none_cos_;
 };
 
 }  // namespace sonarmap::volume

@@ -23,6 +23,7 @@ void BuildConeWindows(const std::vector<float>& range_m, const SensorModel& sens
     c.far_m.resize(n);
     c.silent_g.resize(n);
     c.free_dl.resize(n);
+    c.free_silent_dl.resize(n);
     c.behind_dl.resize(n);
     const float l_miss = static_cast<float>(config.log_odds_miss);
     const float l_noret = static_cast<float>(config.log_odds_no_return);
@@ -55,6 +56,7 @@ void BuildConeWindows(const std::vector<float>& range_m, const SensorModel& sens
                 const float before_g = echo_g + silent_g;
                 c.free_dl[p] =
                     before_g > 0.0f ? (echo_g * l_miss + silent_g * l_noret) / before_g : 0.0f;
+                c.free_silent_dl[p] = before_g > 0.0f ? silent_g * l_noret / before_g : 0.0f;
                 c.behind_dl[p] = silent_g > 0.0f ? silent_g * l_noret / (echo_g + silent_g) : 0.0f;
             }
         }

@@ -29,30 +29,33 @@
 namespace sonarmap::volume {
 
 struct ConeWindows {
-    int stride = 0;                    // entries per pixel: (2 kx + 1) (2 ky + 1)
-    std::vector<float> entry_range_m;  // [p * stride + k]: r > 0 an echo, -r a rejected ghost
-    std::vector<float> entry_g;        // g_i of that entry
-    std::vector<std::uint8_t> count;   // entries of pixel p
-    std::vector<float> near_m, far_m;  // nearest / farthest |r| over p's entries (0 when none)
-    std::vector<float> silent_g;       // sum of g_i over the silent pixels of p's window
-    std::vector<float> free_dl;        // Eq. (2) before every entry (free-space carving)
-    std::vector<float> behind_dl;      // Eq. (2) behind every entry, d < range_max (carving)
+    int stride = 0;                     // entries per pixel: (2 kx + 1) (2 ky + 1)
+    std::vector<float> entry_range_m;   // [p * stride + k]: r > 0 an echo, -r a rejected ghost
+    std::vector<float> entry_g;         // g_i of that entry
+    std::vector<std::uint8_t> count;    // entries of pixel p
+    std::vector<float> near_m, far_m;   // nearest / farthest |r| over p's entries (0 when none)
+    std::vector<float> silent_g;        // sum of g_i over the silent pixels of p's window
+    std::vector<float> free_dl;         // Eq. (2) before every entry (free-space carving)
+    std::vector<float> free_silent_dl;  // the silent pixels' part of free_dl
+    std::vector<float> behind_dl;       // Eq. (2) behind every entry, d < range_max (carving)
 
     // Eq. (2) at distance d on p's axis, from the entries. `carve` false (TSDF band only):
     // misses count only within the truncation band and silent pixels not at all. Returns false
-    // when no pixel says anything.
+    // when no pixel says anything. `silent_dl` (optional): the silent pixels' part of *dl.
     struct Params {
         float band_m, truncation_m, range_max_m;
         float l_hit, l_miss, l_noret, l_ghost;
         bool carve;
     };
-    bool DeltaLogOdds(int p, float d, const Params& params, float* dl) const {
+    bool DeltaLogOdds(int p, float d, const Params& params, float* dl,
+                      float* silent_dl = nullptr) const {
         const size_t begin = static_cast<size_t>(p) * static_cast<size_t>(stride);
         float sum_g = 0.0f, sum = 0.0f;
         if (params.carve && d < params.range_max_m) {
             sum_g = silent_g[static_cast<size_t>(p)];
             sum = sum_g * params.l_noret;
         }
+        const float silent_sum = sum;
         for (size_t k = begin; k < begin + count[static_cast<size_t>(p)]; ++k) {
             const float r = entry_range_m[k], g = entry_g[k];
             if (r < 0.0f) {  // a rejected ghost at -r
@@ -71,6 +74,7 @@ struct ConeWindows {
         }
         if (sum_g <= 0.0f) return false;
         *dl = sum / sum_g;
+        if (silent_dl != nullptr) *silent_dl = silent_sum / sum_g;
         return true;
     }
 };

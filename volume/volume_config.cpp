@@ -26,6 +26,9 @@ bool VolumeConfig::IsValid(std::string* why) const {
     if (!(log_odds_hit > 0.0) || !(log_odds_miss < 0.0) || !(log_odds_no_return <= 0.0)) {
         return Fail(why, "log-odds: hit must be > 0, miss < 0, no-return <= 0");
     }
+    if (!(silent_full_deg >= 0.0 && silent_full_deg < silent_none_deg && silent_none_deg <= 90.0)) {
+        return Fail(why, "silence incidence: need 0 <= silent_full_deg < silent_none_deg <= 90");
+    }
     if (!(log_odds_ghost <= 0.0)) return Fail(why, "ghost log-odds must be <= 0");
     if (!(log_odds_min < 0.0) || !(log_odds_max > 0.0)) {
         return Fail(why, "log-odds clamp must straddle 0");

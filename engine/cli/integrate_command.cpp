@@ -1,5 +1,6 @@
 // sonarmap integrate DATASET --poses FILE.tum --out DIR [--voxel-m V] [--no-cones]
-//                    [--no-multipath-filter] [--eval] [--origin LAT,LON,ALT [--heading-deg H]]
+//                    [--no-multipath-filter] [--no-silence-incidence] [--eval] [--origin
+//                    LAT,LON,ALT [--heading-deg H]]
 //                    [--quiet]
 // Maps a dataset from given poses (e.g. its groundtruth.tum): each scan's pose is interpolated
 // at its stamp. Writes DIR/mesh.ply (with a per-vertex "confidence"), DIR/map.vdb and
@@ -35,6 +36,7 @@ struct IntegrateArgs {
     double voxel_m = 0.10;
     bool no_cones = false;
     bool no_multipath_filter = false;
+    bool no_silence_incidence = false;
     bool eval = false;
     bool quiet = false;
     size_t max_scans = 0;
@@ -76,6 +78,7 @@ int RunIntegrate(const IntegrateArgs& args) {
     config.use_cones = !args.no_cones;
     config.raycast_validation = !args.no_multipath_filter;
     config.volumetric_multipath = !args.no_multipath_filter;
+    config.silence_incidence = !args.no_silence_incidence;
     config.keep_scans_for_submaps = false;  // fixed poses: nothing will be re-fused
     Result<volume::SonarVolume> volume =
         volume::SonarVolume::Create(config, dataset->info().sensor);
@@ -118,6 +121,7 @@ int RunIntegrate(const IntegrateArgs& args) {
     j["voxel_m"] = args.voxel_m;
     j["cones"] = !args.no_cones;
     j["multipath_filter"] = !args.no_multipath_filter;
+    j["silence_incidence"] = !args.no_silence_incidence;
     if (*origin) j["origin"] = engine::GeoOriginJson(**origin);
     j["scans"] = n;
     j["integrate_s"] = integrate_s;
@@ -185,6 +189,9 @@ void AddIntegrateCommand(CLI::App& app, CommandList* commands) {
     sub->add_flag("--no-cones", args->no_cones, "Thin rays instead of beam cones");
     sub->add_flag("--no-multipath-filter", args->no_multipath_filter,
                   "No raycast validation and no occupancy gating of ghosts");
+    sub->add_flag("--no-silence-incidence", args->no_silence_incidence,
+                  "Silent beams carve mapped surfaces whatever the angle they meet them at "
+                  "(docs/volume.md, Eq. 2c off)");
     sub->add_flag("--eval", args->eval,
                   "Score the mesh against the dataset's ground truth into report.json");
     sub->add_flag("--quiet", args->quiet, "No progress line");

@@ -33,6 +33,11 @@ out="$work/integrated"
 [ "$(json "$out/mesh.georef.json" "j['origin']['latitude_deg']")" = "-33.85" ] || fail "sidecar"
 [ "$(json "$out/mesh.georef.json" "j['heading_deg']")" = "30.0" ] || fail "sidecar heading"
 [ "$(json "$out/report.json" "j['origin']['altitude_m']")" = "-2.5" ] || fail "report origin"
+[ "$(json "$out/report.json" "j['silence_incidence']")" = "True" ] || fail "Eq. 2c is the default"
+"$sonarmap" integrate "$ds" --poses "$ds/groundtruth.tum" --out "$work/no_eq2c" --quiet \
+    --no-silence-incidence >/dev/null
+[ "$(json "$work/no_eq2c/report.json" "j['silence_incidence']")" = "False" ] ||
+    fail "--no-silence-incidence is not in report.json"
 
 # integrate writes no trajectory: eval says how to name one, then scores the mesh.
 expect_bad_input "--trajectory" eval "$out" --truth "$ds"

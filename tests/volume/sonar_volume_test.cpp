@@ -117,6 +117,62 @@ TEST(SonarVolume, GhostSeenOnceAndSeenThroughLeavesNoSurface) {
     EXPECT_GT(on_wall, 1000);
 }
 
+// Silence at a surface (Eq. 2c): a floor the map holds, then scans with no echo at all. Beams
+// that skim it (1-4 deg off the floor: a smooth floor sends them away) leave it; beams that meet
+// it squarely (within 20 deg of its normal: it would have echoed) carve it. Without the
+// incidence term both carve it.
+TEST(SonarVolume, SilenceCarvesASurfaceMetSquarelyButNotOneSkimmed) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Raycaster truth =
+        MakeRaycaster(testing::PlaneMesh({5.0, 0.0, -2.0}, Eigen::Vector3d::UnitZ(), 10.0));
+    const auto count_in = [](const TriangleMesh& mesh, double x0, double x1, double half_y) {
+        int n = 0;
+        for (const Eigen::Vector3f& v : mesh.vertices) {
+            n += v.x() >= x0 && v.x() <= x1 && std::abs(v.y()) <= half_y &&
+                 std::abs(v.z() + 2.0f) < 0.2f;
+        }
+        return n;
+    };
+    const Eigen::Isometry3d skim = LookAt({0.0, 0.0, -1.7}, {10.0, 0.0, -1.7});
+    const Eigen::Isometry3d square = LookAt({6.0, 0.0, 1.0}, {6.0, 0.01, -2.0});
+    Scan silent;
+    silent.range = RangeImage(sensor.width, sensor.height);
+    std::vector<int> skimmed_left, squared_left;
+    for (bool incidence : {true, false}) {
+        VolumeConfig config;
+        config.raycast_validation = false;  // silence alone
+        config.silence_incidence = incidence;
+        SonarVolume volume = MakeVolume(config);
+        int index = 0;
+        for (double x : {0.0, 2.0, 4.0}) {
+            for (double y : {-1.0, 1.0}) {
+                const Eigen::Isometry3d T = LookAt({x, y, 1.0}, {x + 4.0, 0.5 * y, -2.0});
+                ASSERT_TRUE(volume.Integrate(RenderScan(truth, sensor, T, index), T).ok());
+                ++index;
+            }
+        }
+        const TriangleMesh before = volume.ExtractMesh();
+        const int skimmed = count_in(before, 4.0, 8.0, 1.0);  // 1.9-4.3 deg below the beams
+        const int squared = count_in(before, 5.5, 6.5, 0.5);  // within 10 deg of the normal
+        ASSERT_GT(skimmed, 200) << "the floor must first be a surface";
+        ASSERT_GT(squared, 20);
+        for (int i = 0; i < 80; ++i) {
+            silent.index = index++;
+            ASSERT_TRUE(volume.Integrate(silent, skim).ok());
+        }
+        skimmed_left.push_back(count_in(volume.ExtractMesh(), 4.0, 8.0, 1.0) * 100 / skimmed);
+        for (int i = 0; i < 80; ++i) {
+            silent.index = index++;
+            ASSERT_TRUE(volume.Integrate(silent, square).ok());
+        }
+        squared_left.push_back(count_in(volume.ExtractMesh(), 5.5, 6.5, 0.5) * 100 / squared);
+    }
+    EXPECT_GE(skimmed_left[0], 95) << "skimming silence must not carve the floor";
+    EXPECT_LE(skimmed_left[1], 20) << "without the incidence term it does";
+    EXPECT_EQ(squared_left[0], 0) << "silence met squarely carves";
+    EXPECT_EQ(squared_left[1], 0);
+}
+
 // A ghost behind a wall the map already holds is rejected by the raycast validation.
 TEST(SonarVolume, EchoBehindAKnownWallIsSuppressedAndCounted) {
     const SensorModel sensor = SensorModel::Sonar3D15Navigation();
