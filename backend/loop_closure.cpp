@@ -67,11 +67,15 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
 }
 
 bool LoopCloser::InAcceptedRegion(int query, int target) const {
+    const auto near = [&](int q, int t) {
+        return std::abs(q - query) <= config_.region_keyframes &&
+               std::abs(t - target) <= config_.region_keyframes;
+    };
     for (const AcceptedLoop& loop : accepted_) {
-        if (std::abs(loop.query - query) <= config_.region_keyframes &&
-            std::abs(loop.target - target) <= config_.region_keyframes) {
-            return true;
-        }
+        if (near(loop.query, loop.target)) return true;
+    }
+    for (const LoopCandidate& loop : held_) {
+        if (near(loop.query, loop.target)) return true;
     }
     return false;
 }
@@ -188,11 +192,13 @@ LoopDisagreement Disagreement(const AcceptedLoop& loop, const AcceptedLoop& othe
     return d;
 }
 
-std::string LoopCloser::Inconsistency(
-    const LoopCandidate& candidate, const std::vector<Eigen::Isometry3d>& T_world_keyframe) const {
+std::string LoopCloser::Inconsistency(const LoopCandidate& candidate,
+                                      const std::vector<Eigen::Isometry3d>& T_world_keyframe,
+                                      int* neighbours_out) const {
+    int neighbours = 0;
+    if (neighbours_out != nullptr) *neighbours_out = 0;
     if (config_.consistency_keyframes <= 0) return "";
     const AcceptedLoop loop{candidate.query, candidate.target, candidate.T_target_query};
-    int neighbours = 0;
     LoopDisagreement closest{std::numeric_limits<double>::infinity(), 0.0};
     for (const AcceptedLoop& other : accepted_) {
         if (std::abs(other.query - loop.query) > config_.consistency_keyframes ||
@@ -200,6 +206,7 @@ std::string LoopCloser::Inconsistency(
             continue;
         }
         ++neighbours;
+        if (neighbours_out != nullptr) *neighbours_out = neighbours;
         const LoopDisagreement d = Disagreement(loop, other, T_world_keyframe);
         if (d.translation_m <= config_.max_inconsistency_m &&
             d.rotation_deg <= config_.max_inconsistency_deg) {
@@ -235,22 +242,66 @@ std::vector<LoopCandidate> LoopCloser::Process(
         LoopCandidate candidate =
             Verify(keyframes, T_world_keyframe, path_length_m[query] - path_length_m[target], query,
                    target);
+        std::vector<LoopCandidate> released;
         if (candidate.accepted) {
-            const std::string why = Inconsistency(candidate, T_world_keyframe);
+            int neighbours = 0;
+            const std::string why = Inconsistency(candidate, T_world_keyframe, &neighbours);
             if (!why.empty()) {
                 candidate.accepted = false;
                 candidate.reason = why;
+            } else if (HoldsLoneLoops()) {
+                ReleaseCorroborated(candidate, T_world_keyframe, &released);
+                if (neighbours == 0 && released.empty()) {
+                    candidate.accepted = false;
+                    candidate.held = true;
+                    candidate.reason = "held: no second loop of this revisit agrees yet";
+                }
             }
         }
         candidate.verify_s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - verify_start).count();
         tried.push_back(candidate);
+        if (candidate.held) {
+            held_.push_back(candidate);
+            break;
+        }
         if (candidate.accepted) {
             Remember({query, target, candidate.T_target_query});
+            for (LoopCandidate& loop : released) {
+                Remember({loop.query, loop.target, loop.T_target_query});
+                tried.push_back(std::move(loop));
+            }
             break;
         }
     }
     return tried;
+}
+
+void LoopCloser::ReleaseCorroborated(const LoopCandidate& loop,
+                                     const std::vector<Eigen::Isometry3d>& T_world_keyframe,
+                                     std::vector<LoopCandidate>* released) {
+    const AcceptedLoop candidate{loop.query, loop.target, loop.T_target_query};
+    for (auto it = held_.begin(); it != held_.end();) {
+        const AcceptedLoop other{it->query, it->target, it->T_target_query};
+        const bool neighbour =
+            std::abs(other.query - loop.query) <= config_.consistency_keyframes &&
+            std::abs(other.target - loop.target) <= config_.consistency_keyframes;
+        const LoopDisagreement d =
+            neighbour ? Disagreement(candidate, other, T_world_keyframe) : LoopDisagreement{};
+        if (neighbour && d.translation_m <= config_.max_inconsistency_m &&
+            d.rotation_deg <= config_.max_inconsistency_deg) {
+            LoopCandidate accepted = *it;
+            accepted.accepted = true;
+            accepted.held = false;
+            accepted.verify_s = 0.0;  // counted when it was held
+            accepted.reason = "accepted: corroborated by loop " + std::to_string(loop.query) +
+                              " -> " + std::to_string(loop.target);
+            released->push_back(std::move(accepted));
+            it = held_.erase(it);
+        } else {
+            ++it;
+        }
+    }
 }
 
 }  // namespace sonarmap::backend

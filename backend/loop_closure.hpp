@@ -22,7 +22,10 @@
 // with T_t_t2 and T_q2_q from the current estimates. A candidate that passes verification but
 // disagrees with every accepted loop within consistency_keyframes at both ends by more than
 // max_inconsistency_m or _deg is rejected (a false match on repeated structure: a pier's
-// piles, a container's ribs); one with no such neighbour is judged alone.
+// piles, a container's ribs). One with no such neighbour is judged alone when the keyframes
+// are gravity aligned. Without gravity (sonar-only odometry) it is held: it is accepted only
+// when a later verified candidate of the same revisit (within consistency_keyframes at both
+// ends, outside its region) agrees with it by Eq. (C), and then both are accepted.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -70,6 +73,13 @@ struct LoopClosureConfig {
     int consistency_keyframes = 20;
     double max_inconsistency_m = 1.0;
     double max_inconsistency_deg = 5.0;
+    // Without gravity_aligned_keyframes, hold a loop with no accepted neighbour until a second
+    // loop agrees with it (header). Sonar-only odometry drifts 3-40 deg in tilt, and the match
+    // then settles in a wrong minimum that passes every test (docs/benchmarks.md, issue 5):
+    // over seeds 1-3 of the five scenes 21 of the 27 false sonar-only loops had no agreeing
+    // neighbour, and 3 of the 14 true ones. Fusion's false loops are off by 2-3 deg
+    // consistently: all 21 agreed with a neighbour, so with gravity lone loops are judged alone.
+    bool hold_lone_loops_without_gravity = true;
     int min_points = 500;  // a keyframe with fewer points is not matched
     double effective_points =
         50.0;  // independent points the ICP evidence counts as (LoopInformation)
@@ -89,6 +99,7 @@ struct LoopCandidate {
     double constraint_ratio = 0.0;
     int iterations = 0;
     double verify_s = 0.0;  // steady-clock time of its verification (set by LoopCloser::Process)
+    bool held = false;      // verified, waiting for a second loop to agree (Eq. C, header)
     // Information of the pose graph's loop error [e_p; e_q] (backend/pose_graph.hpp) from the
     // ICP Hessian: weak where the geometry could slide or roll (see LoopInformation).
     Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Identity();
@@ -126,7 +137,9 @@ class LoopCloser {
 
     // Proposes and verifies loops for keyframe `query` given all keyframes so far and their
     // current pose estimates (T_world_keyframe, one per keyframe). Returns every candidate
-    // tried (accepted or not); accepted ones are remembered for the region rule.
+    // tried (accepted, held or rejected), then any held loop that an accepted one corroborated,
+    // again, now accepted (its reason names the loop that agreed). Accepted and held loops are
+    // remembered for the region rule.
     std::vector<LoopCandidate> Process(const std::vector<frontend::Keyframe>& keyframes,
                                        const std::vector<Eigen::Isometry3d>& T_world_keyframe,
                                        const std::vector<double>& path_length_m, int query);
@@ -140,15 +153,28 @@ class LoopCloser {
     void Remember(const AcceptedLoop& loop) { accepted_.push_back(loop); }
 
     // Eq. (C) for an accepted candidate: empty when it agrees with a neighbouring accepted
-    // loop or has none, else why it is rejected.
+    // loop or has none, else why it is rejected. `neighbours` (optional): how many it has.
     std::string Inconsistency(const LoopCandidate& candidate,
-                              const std::vector<Eigen::Isometry3d>& T_world_keyframe) const;
+                              const std::vector<Eigen::Isometry3d>& T_world_keyframe,
+                              int* neighbours = nullptr) const;
+
+    // Loops held so far and not (yet) corroborated.
+    const std::vector<LoopCandidate>& held() const { return held_; }
 
   private:
     bool InAcceptedRegion(int query, int target) const;
+    bool HoldsLoneLoops() const {
+        return config_.hold_lone_loops_without_gravity && !config_.gravity_aligned_keyframes &&
+               config_.consistency_keyframes > 0;
+    }
+    // Moves the held loops that `loop` corroborates (Eq. C) into `released`, accepted.
+    void ReleaseCorroborated(const LoopCandidate& loop,
+                             const std::vector<Eigen::Isometry3d>& T_world_keyframe,
+                             std::vector<LoopCandidate>* released);
 
     LoopClosureConfig config_;
     std::vector<AcceptedLoop> accepted_;
+    std::vector<LoopCandidate> held_;
 };
 
 }  // namespace sonarmap::backend

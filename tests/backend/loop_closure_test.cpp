@@ -173,6 +173,7 @@ TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
     LoopClosureConfig config;
     config.min_keyframe_gap = 5;
     config.min_time_gap_s = 0.0;
+    config.hold_lone_loops_without_gravity = false;  // judged alone (holding: the next test)
     LoopCloser closer(config);
     // Keyframe 3 has no keyframe 5 older: nothing to try.
     EXPECT_TRUE(closer.Process(keyframes, estimate, path, 3).empty());
@@ -195,6 +196,54 @@ TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
     EXPECT_LT(Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, 1.0);
     // Its neighbour in the same region is not tried again.
     EXPECT_TRUE(closer.Process(keyframes, estimate, path, 19).empty());
+}
+
+// Without gravity a verified loop with no accepted neighbour is held; a second loop of the
+// revisit (outside its region, within consistency_keyframes) that agrees releases it.
+TEST_F(LoopClosureTest, WithoutGravityALoneLoopIsHeldUntilASecondAgrees) {
+    std::vector<frontend::Keyframe> keyframes;
+    std::vector<Eigen::Isometry3d> estimate;
+    std::vector<double> path;
+    for (int i = 0; i <= 20; ++i) {
+        const double t = 150.0 + 2.0 * i;
+        estimate.push_back(*scene_->T_world_sonar.Interpolate(t));
+        keyframes.push_back(Render(estimate.back(), t, i));
+        path.push_back(0.7 * i);
+    }
+    LoopClosureConfig config;  // gravity_aligned_keyframes false: sonar-only keyframes
+    config.min_keyframe_gap = 5;
+    config.min_time_gap_s = 0.0;
+    LoopCloser closer(config);
+    const auto first = closer.Process(keyframes, estimate, path, 20);
+    ASSERT_FALSE(first.empty());
+    EXPECT_FALSE(first.back().accepted);
+    EXPECT_TRUE(first.back().held) << first.back().reason;
+    EXPECT_NE(first.back().reason.find("held"), std::string::npos);
+    ASSERT_EQ(closer.held().size(), 1u);
+    const int held_target = first.back().target;
+    // The held loop closes its region like an accepted one.
+    EXPECT_TRUE(closer.Process(keyframes, estimate, path, 19).empty());
+    // Keyframe 14 is 6 keyframes away: outside the region, inside consistency_keyframes.
+    const auto second = closer.Process(keyframes, estimate, path, 14);
+    ASSERT_GE(second.size(), 2u);
+    const LoopCandidate& corroborating = second[second.size() - 2];
+    EXPECT_EQ(corroborating.query, 14);
+    EXPECT_TRUE(corroborating.accepted) << corroborating.reason;
+    const LoopCandidate& released = second.back();
+    EXPECT_EQ(released.query, 20);
+    EXPECT_EQ(released.target, held_target);
+    EXPECT_TRUE(released.accepted);
+    EXPECT_FALSE(released.held);
+    EXPECT_NE(released.reason.find("corroborated by loop 14"), std::string::npos)
+        << released.reason;
+    EXPECT_TRUE(closer.held().empty());
+    // With gravity (fusion) the same lone loop is accepted at once.
+    config.gravity_aligned_keyframes = true;
+    LoopCloser fusion(config);
+    const auto alone = fusion.Process(keyframes, estimate, path, 20);
+    ASSERT_FALSE(alone.empty());
+    EXPECT_TRUE(alone.back().accepted) << alone.back().reason;
+    EXPECT_TRUE(fusion.held().empty());
 }
 
 // Keyframes 0-29 out along x, 30-59 back 0.5 m to the side with a slow turn: the poses of a
