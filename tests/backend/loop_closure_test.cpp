@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "core/raycaster.hpp"
 #include "sim/scene.hpp"
@@ -66,6 +67,19 @@ class LoopClosureTest : public ::testing::Test {
             keyframes->push_back(Render(truth->back(), t, i));
             estimate->push_back(truth->back());
         }
+    }
+
+    // RenderInbound() and each keyframe's path length (0.7 m apart).
+    struct Inbound {
+        std::vector<frontend::Keyframe> keyframes;
+        std::vector<Eigen::Isometry3d> truth, estimate;
+        std::vector<double> path_m;
+    };
+    Inbound RenderInboundWithPath() {
+        Inbound in;
+        RenderInbound(&in.keyframes, &in.truth, &in.estimate);
+        for (size_t i = 0; i < in.keyframes.size(); ++i) in.path_m.push_back(0.7 * i);
+        return in;
     }
 
     // The pose on the way out closest to `p_world`.
@@ -161,15 +175,8 @@ TEST_F(LoopClosureTest, GravityAlignedKeyframesKeepTheLoopsTilt) {
 }
 
 TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
-    std::vector<frontend::Keyframe> keyframes;
-    std::vector<Eigen::Isometry3d> estimate;
-    std::vector<double> path;
-    for (int i = 0; i <= 20; ++i) {
-        const double t = 150.0 + 2.0 * i;
-        estimate.push_back(*scene_->T_world_sonar.Interpolate(t));
-        keyframes.push_back(Render(estimate.back(), t, i));
-        path.push_back(0.7 * i);
-    }
+    const Inbound in = RenderInboundWithPath();
+    const auto& [keyframes, estimate, path] = std::tie(in.keyframes, in.estimate, in.path_m);
     LoopClosureConfig config;
     config.min_keyframe_gap = 5;
     config.min_time_gap_s = 0.0;
@@ -201,15 +208,8 @@ TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
 // Without gravity a verified loop with no accepted neighbour is held; a second loop of the
 // revisit (outside its region, within consistency_keyframes) that agrees releases it.
 TEST_F(LoopClosureTest, WithoutGravityALoneLoopIsHeldUntilASecondAgrees) {
-    std::vector<frontend::Keyframe> keyframes;
-    std::vector<Eigen::Isometry3d> estimate;
-    std::vector<double> path;
-    for (int i = 0; i <= 20; ++i) {
-        const double t = 150.0 + 2.0 * i;
-        estimate.push_back(*scene_->T_world_sonar.Interpolate(t));
-        keyframes.push_back(Render(estimate.back(), t, i));
-        path.push_back(0.7 * i);
-    }
+    const Inbound in = RenderInboundWithPath();
+    const auto& [keyframes, estimate, path] = std::tie(in.keyframes, in.estimate, in.path_m);
     LoopClosureConfig config;  // gravity_aligned_keyframes false: sonar-only keyframes
     config.min_keyframe_gap = 5;
     config.min_time_gap_s = 0.0;
