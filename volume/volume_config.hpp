@@ -29,6 +29,9 @@ struct VolumeConfig {
     double log_odds_miss = -0.41;
     double log_odds_no_return = -0.10;  // a pixel with no echo: weak (smooth walls go silent)
     double log_odds_ghost = -0.85;      // a rejected ghost echo at its range: undoes one hit
+    double log_odds_min = -2.0;         // clamp (p = 0.12), so a later hit can still win
+    double log_odds_max = 3.5;          // clamp (p = 0.97), so ghosts can still be seen through
+
     // Silence at a surface (docs/volume.md, Eq. 2c): at a voxel that holds TSDF data a silent
     // pixel's evidence is scaled by how squarely its beam meets that surface (the TSDF gradient):
     // in full within silent_full_deg of the normal, not at all beyond silent_none_deg. A smooth
@@ -40,8 +43,6 @@ struct VolumeConfig {
     // accuracy everywhere; 70 / 85 61.4 %.
     double silent_full_deg = 50.0;
     double silent_none_deg = 75.0;
-    double log_odds_min = -2.0;  // clamp (p = 0.12), so a later hit can still win
-    double log_odds_max = 3.5;   // clamp (p = 0.97), so ghosts can still be seen through
 
     // Beam cones: each voxel is seen by every pixel whose beam (Gaussian, FWHM = beam width)
     // covers it within +-cone_span beam widths. false = thin rays (nearest pixel only).

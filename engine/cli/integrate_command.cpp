@@ -1,7 +1,6 @@
 // sonarmap integrate DATASET --poses FILE.tum --out DIR [--voxel-m V] [--no-cones]
-//                    [--no-multipath-filter] [--no-silence-incidence] [--eval] [--origin
-//                    LAT,LON,ALT [--heading-deg H]]
-//                    [--quiet]
+//                    [--no-multipath-filter] [--no-silence-incidence] [--eval]
+//                    [--origin LAT,LON,ALT [--heading-deg H]] [--quiet]
 // Maps a dataset from given poses (e.g. its groundtruth.tum): each scan's pose is interpolated
 // at its stamp. Writes DIR/mesh.ply (with a per-vertex "confidence"), DIR/map.vdb and
 // DIR/report.json (rates, voxels, memory, suppressed echoes; with --eval also the mesh metrics

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "synthetic_scans.hpp"
 
@@ -292,6 +293,16 @@ TEST(SonarVolume, BadArgumentsGiveClearErrors) {
             SonarVolume::Create(config, SensorModel::Sonar3D15Navigation());
         ASSERT_FALSE(bad.ok());
         EXPECT_NE(bad.status().message().find("voxel size"), std::string::npos);
+    }
+    // Eq. 2c's angles: full before none, within 0 .. 90 deg, no NaN.
+    for (const auto& [full, none] : {std::pair{75.0, 50.0}, {50.0, 95.0}, {std::nan(""), 75.0}}) {
+        VolumeConfig angles;
+        angles.silent_full_deg = full;
+        angles.silent_none_deg = none;
+        const Result<SonarVolume> bad =
+            SonarVolume::Create(angles, SensorModel::Sonar3D15Navigation());
+        ASSERT_FALSE(bad.ok()) << full << " / " << none;
+        EXPECT_NE(bad.status().message().find("silence incidence"), std::string::npos);
     }
     SonarVolume volume = MakeVolume();
     Scan scan;
