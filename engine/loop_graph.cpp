@@ -1,5 +1,6 @@
 #include "engine/loop_graph.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -23,8 +24,11 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
     } else if (loops.min_keyframe_gap <= loops.submap_window) {
         problem = "loop closure: min_keyframe_gap must exceed submap_window";
     } else if (!(odometry_sigma_m > 0.0) || !(odometry_sigma_deg > 0.0) ||
-               !(odometry_sigma_per_m >= 0.0) || !(odometry_sigma_deg_per_m >= 0.0)) {
-        problem = "pose graph: odometry sigmas must be positive (per metre: not negative)";
+               !(odometry_sigma_per_m >= 0.0) || !(odometry_sigma_deg_per_m >= 0.0) ||
+               !(odometry_sigma_m_per_unaided >= 0.0) || !(odometry_sigma_deg_per_unaided >= 0.0)) {
+        problem =
+            "pose graph: odometry sigmas must be positive (per metre and per unaided scan: not "
+            "negative)";
     } else if (!(loop_sigma_m > 0.0) || !(loop_sigma_deg > 0.0) || !(depth_sigma_m > 0.0)) {
         problem = "pose graph: loop and depth sigmas must be positive";
     }
@@ -95,11 +99,14 @@ Result<KeyframeUpdate> LoopGraph::AddKeyframe(const std::vector<frontend::Keyfra
         s.graph.AddNode(s.estimate.back() * T_rel);
         s.estimate.push_back(s.estimate.back() * T_rel);
         const LoopGraphConfig& c = s.config;
+        const double u = std::max(0, keyframe.unaided_scans);
         SONARMAP_RETURN_IF_ERROR(s.graph.AddOdometryEdge(
             id - 1, id, T_rel,
-            backend::InformationFromSigmas(
-                c.odometry_sigma_m + c.odometry_sigma_per_m * d,
-                (c.odometry_sigma_deg + c.odometry_sigma_deg_per_m * d) * kDegToRad)));
+            backend::InformationFromSigmas(c.odometry_sigma_m + c.odometry_sigma_per_m * d +
+                                               c.odometry_sigma_m_per_unaided * u,
+                                           (c.odometry_sigma_deg + c.odometry_sigma_deg_per_m * d +
+                                            c.odometry_sigma_deg_per_unaided * u) *
+                                               kDegToRad)));
     }
     if (s.config.depth_factors && z_world_depth_m) {
         SONARMAP_RETURN_IF_ERROR(

@@ -4,9 +4,12 @@
 // (LoopGraph::Finish), and every scan's pose is corrected by the optimised keyframes around it
 // (CorrectScanPoses). CloseLoops runs the same steps over a finished odometry run.
 //
-// Odometry edge between consecutive keyframes a, b, d = distance travelled between them:
-//   sigma_t = odometry_sigma_m + odometry_sigma_per_m d,
-//   sigma_r = odometry_sigma_deg + odometry_sigma_deg_per_m d       (diagonal information)
+// Odometry edge between consecutive keyframes a, b, d = distance travelled between them, u =
+// the scans between them whose motion no aid measured (Keyframe::unaided_scans: VIO gaps
+// bridged by constant velocity, skipped registrations):
+//   sigma_t = odometry_sigma_m + odometry_sigma_per_m d + odometry_sigma_m_per_unaided u,
+//   sigma_r = odometry_sigma_deg + odometry_sigma_deg_per_m d
+//             + odometry_sigma_deg_per_unaided u                    (diagonal information)
 // Loop edges: the ICP Hessian's information (or loop_sigma_m / loop_sigma_deg) under the pose
 // graph's robust loss.
 // Depth factors (optional) on each keyframe: z = z_surface - depth(t), depth_sigma_m.
@@ -35,6 +38,11 @@ struct LoopGraphConfig {
     double odometry_sigma_per_m = 0.01;  // 1 %: the odometry's drift
     double odometry_sigma_deg = 0.2;
     double odometry_sigma_deg_per_m = 0.1;
+    // Per scan of the edge that no aid measured (Keyframe::unaided_scans). Off: an edge across
+    // a VIO gap is 5-15 times worse than the others, but loosening it (0.03 m / 0.3 deg a
+    // scan) helped the container, not the cavern or the pier (docs/benchmarks.md, "Session 10").
+    double odometry_sigma_m_per_unaided = 0.0;
+    double odometry_sigma_deg_per_unaided = 0.0;
     // Loop edges weighted by the verification's ICP Hessian (backend::LoopInformation), or
     // by the fixed sigmas below.
     bool loop_information_from_icp = true;

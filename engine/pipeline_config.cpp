@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "core/trajectory.hpp"
 
@@ -116,6 +117,39 @@ Status ParsePose(const YAML::Node& node, const std::string& where, Eigen::Isomet
     return Status::Ok();
 }
 
+// The pose graph's weights (engine/loop_graph.hpp): `graph: {odometry_sigma_m: 0.02, ...}`.
+Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphConfig* graph) {
+    if (!node.IsMap()) return ParseError(where + ": key 'graph': expected a map");
+    const std::pair<const char*, double LoopGraphConfig::*> keys[] = {
+        {"odometry_sigma_m", &LoopGraphConfig::odometry_sigma_m},
+        {"odometry_sigma_per_m", &LoopGraphConfig::odometry_sigma_per_m},
+        {"odometry_sigma_deg", &LoopGraphConfig::odometry_sigma_deg},
+        {"odometry_sigma_deg_per_m", &LoopGraphConfig::odometry_sigma_deg_per_m},
+        {"odometry_sigma_m_per_unaided", &LoopGraphConfig::odometry_sigma_m_per_unaided},
+        {"odometry_sigma_deg_per_unaided", &LoopGraphConfig::odometry_sigma_deg_per_unaided},
+        {"loop_sigma_m", &LoopGraphConfig::loop_sigma_m},
+        {"loop_sigma_deg", &LoopGraphConfig::loop_sigma_deg},
+        {"depth_sigma_m", &LoopGraphConfig::depth_sigma_m},
+    };
+    for (const auto& entry : node) {
+        const std::string key = entry.first.as<std::string>();
+        bool ok = false;
+        bool known = false;
+        if (key == "loop_information_from_icp") {
+            known = true;
+            ok = Scalar(entry.second, &graph->loop_information_from_icp);
+        }
+        for (const auto& [name, field] : keys) {
+            if (key != name) continue;
+            known = true;
+            ok = Scalar(entry.second, &(graph->*field)) && std::isfinite(graph->*field);
+        }
+        if (!known) return ParseError(where + ": unknown key 'graph." + key + "'");
+        if (!ok) return ParseError(where + ": key 'graph." + key + "': bad value");
+    }
+    return Status::Ok();
+}
+
 }  // namespace
 
 Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
@@ -154,6 +188,8 @@ Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
             SONARMAP_RETURN_IF_ERROR(ParsePose(value, path, &config.T_sonar_camera));
         } else if (key == "sensor") {
             SONARMAP_RETURN_IF_ERROR(ParseSensor(value, path, &config.sensor));
+        } else if (key == "graph") {
+            SONARMAP_RETURN_IF_ERROR(ParseGraph(value, path, &config.graph));
         } else if (key == "odometry_config") {
             std::string file;
             ok = Scalar(value, &file);
@@ -175,6 +211,23 @@ Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
     std::string why;
     if (!config.IsValid(&why)) return InvalidArgument(path + ": " + why);
     return config;
+}
+
+Result<LoopGraphConfig> LoadGraphConfig(const std::string& path) {
+    YAML::Node root;
+    try {
+        root = YAML::LoadFile(path);
+    } catch (const YAML::BadFile&) {
+        return NotFound(path + ": cannot read the pose graph config");
+    } catch (const YAML::Exception& e) {
+        return ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    LoopGraphConfig graph;
+    if (root.IsNull()) return graph;
+    SONARMAP_RETURN_IF_ERROR(ParseGraph(root, path, &graph));
+    std::string why;
+    if (!graph.IsValid(&why)) return InvalidArgument(path + ": " + why);
+    return graph;
 }
 
 }  // namespace sonarmap::engine

@@ -77,8 +77,16 @@ const char* MapModeName(MapMode mode);
 //   sensor: {width: 256, height: 64, fov_horizontal_deg: 90, fov_vertical_deg: 40,
 //            range_min_m: 0.3, range_max_m: 15, rate_hz: 5}
 //   odometry_config: odometry.yaml   (frontend::LoadOdometryConfig; relative to this file)
+//   graph: {odometry_sigma_m: 0.02, odometry_sigma_per_m: 0.01, odometry_sigma_deg: 0.2,
+//           odometry_sigma_deg_per_m: 0.1, odometry_sigma_m_per_unaided: 0,
+//           odometry_sigma_deg_per_unaided: 0, loop_information_from_icp: true,
+//           loop_sigma_m: 0.05, loop_sigma_deg: 3.0, depth_sigma_m: 0.03}
 // A missing file is NotFound; malformed YAML, unknown keys and bad values are ParseError or
 // InvalidArgument naming the file and the key.
 [[nodiscard]] Result<PipelineConfig> LoadPipelineConfig(const std::string& path);
+
+// The pose graph's weights alone, as the `graph:` section of a pipeline config holds them but at
+// the root (`sonarmap map --graph-config`): `odometry_sigma_m: 0.02`, ... over the defaults.
+[[nodiscard]] Result<LoopGraphConfig> LoadGraphConfig(const std::string& path);
 
 }  // namespace sonarmap::engine

@@ -17,6 +17,10 @@ struct Keyframe {
     double stamp_s = 0.0;
     Eigen::Isometry3d T_world_sonar = Eigen::Isometry3d::Identity();
     std::vector<Eigen::Vector3f> points_sonar;  // the preprocessed scan (float: memory)
+    // Scans since the previous keyframe (this one included) whose motion no aid measured: the
+    // VIO prior was selected but had a gap (constant-velocity fallback), or the registration
+    // was skipped. The pose graph loosens the odometry edge that spans them.
+    int unaided_scans = 0;
 };
 
 class KeyframeSelector {

@@ -111,6 +111,7 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
     }
     step.skipped = config_.use_sonar && !first && !step.registered;
     step.T_world_sonar = Orthonormalized(step.T_world_sonar);
+    if (step.fallback || step.skipped) ++unaided_since_keyframe_;
 
     if (config_.use_sonar && enough_points) {
         std::vector<Eigen::Vector3d> map_points =
@@ -126,6 +127,8 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         keyframe.T_world_sonar = step.T_world_sonar;
         keyframe.points_sonar.reserve(points.size());
         for (const Eigen::Vector3d& p : points) keyframe.points_sonar.push_back(p.cast<float>());
+        keyframe.unaided_scans = unaided_since_keyframe_;
+        unaided_since_keyframe_ = 0;
         keyframes_.push_back(std::move(keyframe));
         step.keyframe = true;
     }

@@ -72,6 +72,7 @@ class Odometry {
     std::vector<Eigen::Isometry3d> poses_;  // the last two, T_world_sonar
     double last_stamp_s_ = 0.0;
     size_t scans_ = 0;
+    int unaided_since_keyframe_ = 0;  // Keyframe::unaided_scans of the next keyframe
 };
 
 }  // namespace sonarmap::frontend

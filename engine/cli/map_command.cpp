@@ -1,6 +1,6 @@
-// sonarmap map DATASET|FILE.sonar --out DIR [--mode sonar|fusion] [--depth on|off] [--config
-// FILE.yaml]
-//              [--voxel-m V] [--no-loops] [--no-volume] [--origin LAT,LON,ALT [--heading-deg H]]
+// sonarmap map DATASET|FILE.sonar --out DIR [--mode sonar|fusion] [--depth on|off]
+//              [--config FILE.yaml] [--graph-config FILE.yaml] [--voxel-m V] [--no-loops]
+//              [--no-volume] [--origin LAT,LON,ALT [--heading-deg H]]
 //              [--volume-stride N] [--no-render] [--quiet]
 // The dataset pushed through engine::Pipeline (engine/dataset_run.hpp), the same code an
 // embedded pipeline runs online: odometry (sonar: constant-velocity prior; fusion: VIO prior),
@@ -36,6 +36,7 @@ struct MapArgs {
     std::string mode = "sonar";
     std::string depth = "off";
     std::string config_file;
+    std::string graph_config_file;
     double voxel_m = 0.10;
     bool no_loops = false;
     bool no_volume = false;
@@ -66,6 +67,11 @@ int RunMap(const MapArgs& args) {
         Result<frontend::OdometryConfig> loaded = frontend::LoadOdometryConfig(args.config_file);
         if (!loaded.ok()) return Fail(loaded.status());
         config.odometry = *loaded;
+    }
+    if (!args.graph_config_file.empty()) {
+        Result<engine::LoopGraphConfig> loaded = engine::LoadGraphConfig(args.graph_config_file);
+        if (!loaded.ok()) return Fail(loaded.status());
+        config.graph = *loaded;
     }
     config.mode = args.mode == "fusion" ? engine::MapMode::kFusion : engine::MapMode::kSonar;
     config.depth = args.depth == "on";
@@ -161,6 +167,8 @@ void AddMapCommand(CLI::App& app, CommandList* commands) {
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
     sub->add_option("--config", args->config_file, "Odometry configuration (YAML)");
+    sub->add_option("--graph-config", args->graph_config_file,
+                    "Pose graph weights (YAML: odometry_sigma_m, loop_sigma_deg, ...)");
     sub->add_option("--voxel-m", args->voxel_m, "Voxel size in metres (0.02 .. 0.5)")
         ->capture_default_str();
     sub->add_flag("--no-loops", args->no_loops, "Odometry and graph without loop closure");

@@ -56,6 +56,15 @@ for origin in "91,0,0" "nan,0,0" "1,2"; do  # the rest: GeorefTest.RejectsBadOri
 done
 expect_bad_input "latitude 91 is outside" map "$ds" --out "$work/bad" --origin 91,0,0
 expect_bad_input "needs an origin" map "$ds" --out "$work/bad" --heading-deg 10
+# --graph-config: a bad pose-graph file is named with its key, before any work is done; a good
+# one maps.
+printf 'odometry_sigma_deg: -1\n' >"$work/graph_bad.yaml"
+expect_bad_input "graph_bad.yaml: pose graph: odometry sigmas" map "$ds" --out "$work/bad" \
+    --graph-config "$work/graph_bad.yaml"
+printf 'odometry_sigma_m_per_unaided: 0.03\nloop_sigma_deg: 2\n' >"$work/graph.yaml"
+"$sonarmap" map "$ds" --out "$work/graph_map" --mode fusion --no-volume --no-render --quiet \
+    --graph-config "$work/graph.yaml" >/dev/null
+[ -s "$work/graph_map/trajectory.tum" ] || fail "--graph-config: no trajectory.tum"
 [ ! -e "$work/bad" ] || fail "a rejected command wrote $work/bad"
 
 # Hostile eval inputs: a cut TUM line, stamps that miss the truth, a missing dataset.

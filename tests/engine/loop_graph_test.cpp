@@ -4,8 +4,10 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "engine/odometry_run.hpp"
+#include "engine/pipeline_config.hpp"
 #include "engine/trajectory_metrics.hpp"
 #include "sim/simulate.hpp"
 
@@ -79,6 +81,85 @@ TEST(LoopGraphConfigTest, BadConfigurationsAreErrors) {
     config.loops.min_keyframe_gap = 5;  // not above the submap window of 10
     const auto status = CloseLoops(empty, nullptr, 0.0, config).status();
     EXPECT_NE(status.message().find("min_keyframe_gap"), std::string::npos);
+}
+
+// Three keyframes 1 m apart along x, level in the odometry; the depth sensor puts the second
+// and third 0.5 m lower. With every sigma at its default (3 cm odometry, 3 cm depth) the drop
+// is shared out: minimising z1^2 + (z2 - z1)^2 + (z1 + 0.5)^2 + (z2 + 0.5)^2 gives z1 = -0.3.
+// When the first edge bridged ten unaided scans and those loosen it, the drop goes there.
+double SecondKeyframeZ(int unaided_scans_of_second, double sigma_m_per_unaided) {
+    LoopGraphConfig config;
+    config.loops_enabled = false;
+    config.depth_factors = true;
+    config.odometry_sigma_m_per_unaided = sigma_m_per_unaided;
+    config.odometry_sigma_deg_per_unaided = 10.0 * sigma_m_per_unaided;
+    Result<LoopGraph> graph = LoopGraph::Create(config);
+    EXPECT_TRUE(graph.ok()) << graph.status().ToString();
+    std::vector<frontend::Keyframe> keyframes;
+    const double depth_z[] = {0.0, -0.5, -0.5};
+    for (int k = 0; k < 3; ++k) {
+        frontend::Keyframe keyframe;
+        keyframe.scan_index = 10 * k;
+        keyframe.stamp_s = 2.0 * k;
+        keyframe.T_world_sonar.translation() = Eigen::Vector3d(k, 0.0, 0.0);
+        keyframe.unaided_scans = k == 1 ? unaided_scans_of_second : 0;
+        keyframes.push_back(keyframe);
+        EXPECT_TRUE(graph->AddKeyframe(keyframes, depth_z[k]).ok());
+    }
+    EXPECT_TRUE(graph->Optimize().ok());
+    return graph->T_world_keyframe()[1].translation().z();
+}
+
+TEST(LoopGraphUnaidedTest, AnEdgeAcrossUnaidedScansTakesTheCorrection) {
+    EXPECT_NEAR(SecondKeyframeZ(0, 0.03), -0.3, 0.01);  // no unaided scan: shared out
+    EXPECT_NEAR(SecondKeyframeZ(10, 0.0), -0.3, 0.01);  // the default: not loosened
+    EXPECT_LT(SecondKeyframeZ(10, 0.03), -0.48);        // 0.33 m: the depth wins there
+}
+
+TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("sonarmap_graph_config_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const auto write = [&](const std::string& name, const std::string& text) {
+        std::ofstream((dir / name).string()) << text;
+        return (dir / name).string();
+    };
+    const auto good = LoadGraphConfig(write("good.yaml",
+                                            "odometry_sigma_m: 0.01\n"
+                                            "odometry_sigma_deg_per_unaided: 0.2\n"
+                                            "loop_information_from_icp: false\n"));
+    ASSERT_TRUE(good.ok()) << good.status().ToString();
+    EXPECT_DOUBLE_EQ(good->odometry_sigma_m, 0.01);
+    EXPECT_DOUBLE_EQ(good->odometry_sigma_deg_per_unaided, 0.2);
+    EXPECT_FALSE(good->loop_information_from_icp);
+    EXPECT_DOUBLE_EQ(good->odometry_sigma_per_m, LoopGraphConfig{}.odometry_sigma_per_m);
+
+    // The same keys as the `graph:` section of a pipeline config.
+    const auto pipeline =
+        LoadPipelineConfig(write("pipeline.yaml", "graph:\n  loop_sigma_m: 0.2\n"));
+    ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+    EXPECT_DOUBLE_EQ(pipeline->graph.loop_sigma_m, 0.2);
+
+    const auto message = [](const auto& result) { return result.status().message(); };
+    const auto unknown = LoadGraphConfig(write("unknown.yaml", "odometry_sigma: 0.01\n"));
+    ASSERT_FALSE(unknown.ok());
+    EXPECT_NE(message(unknown).find("unknown.yaml"), std::string::npos) << message(unknown);
+    EXPECT_NE(message(unknown).find("'graph.odometry_sigma'"), std::string::npos);
+    const auto text = LoadGraphConfig(write("text.yaml", "loop_sigma_deg: wide\n"));
+    ASSERT_FALSE(text.ok());
+    EXPECT_NE(message(text).find("'graph.loop_sigma_deg': bad value"), std::string::npos);
+    const auto nan = LoadGraphConfig(write("nan.yaml", "depth_sigma_m: .nan\n"));
+    EXPECT_FALSE(nan.ok());
+    const auto negative =
+        LoadGraphConfig(write("negative.yaml", "odometry_sigma_m_per_unaided: -0.1\n"));
+    ASSERT_FALSE(negative.ok());
+    EXPECT_NE(message(negative).find("per unaided scan"), std::string::npos) << message(negative);
+    EXPECT_EQ(LoadGraphConfig((dir / "missing.yaml").string()).status().code(),
+              ErrorCode::kNotFound);
+    const auto section = LoadPipelineConfig(write("section.yaml", "graph: 3\n"));
+    ASSERT_FALSE(section.ok());
+    EXPECT_NE(message(section).find("'graph': expected a map"), std::string::npos);
+    fs::remove_all(dir);
 }
 
 }  // namespace

@@ -161,6 +161,48 @@ TEST(OdometryTest, EmptyAndNanScansAreSkippedWithFinitePoses) {
     EXPECT_FALSE(odometry.Register(late).ok());
 }
 
+// Each keyframe counts the scans since the previous one that no aid measured: here the VIO
+// prior is selected, every odd scan has no increment (a tracking gap: constant velocity), and
+// keyframes come every 0.6 s.
+TEST(OdometryTest, KeyframesCountTheUnaidedScansBehindThem) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    OdometryConfig config;
+    config.prior.kind = PriorKind::kVio;
+    config.use_sonar = false;  // the prior alone: no registration, so nothing is skipped
+    config.keyframes.interval_s = 0.5;
+    Odometry odometry(config, sensor);
+    std::vector<int> expected;  // fallbacks since the previous keyframe, at each keyframe
+    int since = 0, total = 0;
+    for (int i = 0; i < 12; ++i) {
+        Scan scan;
+        scan.index = i;
+        scan.stamp_s = 0.2 * (i + 1);
+        scan.range = RangeImage(sensor.width, sensor.height);
+        ScanAiding aiding;
+        if (i % 2 == 0) aiding.vio_increment = Eigen::Isometry3d(Eigen::Translation3d(0.1, 0, 0));
+        const Result<OdometryStep> step = odometry.Register(scan, aiding);
+        ASSERT_TRUE(step.ok()) << step.status().ToString();
+        EXPECT_EQ(step->fallback, i % 2 == 1 && i > 0) << i;
+        EXPECT_FALSE(step->skipped);
+        since += step->fallback ? 1 : 0;
+        total += step->fallback ? 1 : 0;
+        if (step->keyframe) {
+            expected.push_back(since);
+            since = 0;
+        }
+    }
+    ASSERT_EQ(odometry.keyframes().size(), expected.size());
+    ASSERT_GT(expected.size(), 3u);
+    int counted = 0;
+    for (size_t k = 0; k < expected.size(); ++k) {
+        EXPECT_EQ(odometry.keyframes()[k].unaided_scans, expected[k]) << "keyframe " << k;
+        counted += odometry.keyframes()[k].unaided_scans;
+    }
+    EXPECT_EQ(odometry.keyframes()[0].unaided_scans, 0);
+    EXPECT_GT(counted, 0);
+    EXPECT_EQ(counted + since, total);
+}
+
 TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
     const fs::path dir = TempDir("config");
     auto load = [&](const std::string& name, const std::string& text) {
