@@ -65,6 +65,7 @@ const std::map<std::string, Setter>& Keys() {
         SONARMAP_KEY(prior, vio_translation_weight, double),
         SONARMAP_KEY(prior, vio_rotation_weight, double),
         SONARMAP_KEY(prior, cv_translation_weight, double),
+        SONARMAP_KEY(prior, cv_tilt_rate_damping, double),
         SONARMAP_KEY(prior, cv_rotation_weight, double),
         SONARMAP_KEY(depth, enabled, bool),
         SONARMAP_KEY(depth, weight, double),
@@ -128,6 +129,9 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (!Positive(prior.max_gap_s) || !Positive(prior.max_speed_m_s) ||
         !Positive(prior.max_rate_deg_s)) {
         return Fail(why, "prior.max_gap_s, max_speed_m_s and max_rate_deg_s must be > 0");
+    }
+    if (!(prior.cv_tilt_rate_damping >= 0.0 && prior.cv_tilt_rate_damping <= 1.0)) {
+        return Fail(why, "prior.cv_tilt_rate_damping must be from 0 to 1");
     }
     for (const double weight :
          {prior.gravity_weight, prior.vio_translation_weight, prior.vio_rotation_weight,

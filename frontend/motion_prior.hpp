@@ -2,6 +2,12 @@
 //
 // Constant velocity (KISS-ICP):
 //   T_init,n = T_{n-1} (T_{n-2}^-1 T_{n-1})                                               (8)
+// optionally with the increment's tilt rate damped: with (w_x, w_y, w_z) the rotation vector of
+// T_{n-2}^-1 T_{n-1} in the sonar frame (x forward, z up: w_x roll, w_y pitch for a level
+// sonar) and d = cv_tilt_rate_damping, the predicted increment turns by
+// ((1 - d) w_x, (1 - d) w_y, w_z) and moves by the same translation.                      (8b)
+// d = 1 predicts no roll or pitch rate: the vehicle holds its tilt, as a trimmed ROV or diver
+// does, while its heading rate carries on.
 // Visual-inertial: the camera's VIO gives T_odom_camera(t); conjugated by the extrinsic
 //   sT(t) = T_sonar_camera T_odom_camera(t) T_sonar_camera^-1                             (9)
 // its increment sT(t_{n-1})^-1 sT(t_n) = T_sonar_camera T_c(n-1)_c(n) T_camera_sonar is the
@@ -21,9 +27,10 @@
 
 namespace sonarmap::frontend {
 
-// Eq. (8). With fewer than two poses the prediction is the last pose (zero velocity).
+// Eq. (8), with Eq. (8b)'s tilt-rate damping d in [0, 1] (0: plain constant velocity).
 Eigen::Isometry3d ConstantVelocityPrediction(const Eigen::Isometry3d& T_world_sonar_nm2,
-                                             const Eigen::Isometry3d& T_world_sonar_nm1);
+                                             const Eigen::Isometry3d& T_world_sonar_nm1,
+                                             double tilt_rate_damping = 0.0);
 
 class VioPrior {
   public:

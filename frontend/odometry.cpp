@@ -34,7 +34,8 @@ Eigen::Isometry3d Odometry::Predict(const std::optional<Eigen::Isometry3d>& vio_
     if (poses_.empty()) return T_world_sonar_first_;
     if (vio_increment) return poses_.back() * *vio_increment;  // Eq. (10)
     if (poses_.size() < 2) return poses_.back();
-    return ConstantVelocityPrediction(poses_[poses_.size() - 2], poses_.back());  // Eq. (8)
+    return ConstantVelocityPrediction(poses_[poses_.size() - 2], poses_.back(),
+                                      config_.prior.cv_tilt_rate_damping);  // Eq. (8), (8b)
 }
 
 Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aiding) {

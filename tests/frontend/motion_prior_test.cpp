@@ -44,6 +44,27 @@ TEST(MotionPriorTest, ConstantVelocityRepeatsTheLastMotion) {
     EXPECT_LT(PoseDifference(b.inverse() * predicted, a.inverse() * b), 1e-12);
 }
 
+// Eq. (8b): the damping scales the increment's roll and pitch rate (sonar x and y), never its
+// heading rate (z) or its translation.
+TEST(MotionPriorTest, TiltRateDampingDropsRollAndPitchRateButKeepsTheTurn) {
+    const Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d w(0.02, -0.03, 0.08);  // rad a scan: roll, pitch, heading
+    Eigen::Isometry3d b = Eigen::Isometry3d::Identity();
+    b.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    b.translation() = Eigen::Vector3d(0.1, 0.02, -0.01);
+    const auto increment_rate = [&](double damping) {
+        const Eigen::Isometry3d increment = b.inverse() * ConstantVelocityPrediction(a, b, damping);
+        EXPECT_LT((increment.translation() - b.translation()).norm(), 1e-12) << damping;
+        const Eigen::AngleAxisd turn(increment.linear());
+        return Eigen::Vector3d(turn.angle() * turn.axis());
+    };
+    EXPECT_LT((increment_rate(0.0) - w).norm(), 1e-12);
+    EXPECT_LT((increment_rate(1.0) - Eigen::Vector3d(0.0, 0.0, 0.08)).norm(), 1e-12);
+    EXPECT_LT((increment_rate(0.5) - Eigen::Vector3d(0.01, -0.015, 0.08)).norm(), 1e-12);
+    // No motion stays no motion.
+    EXPECT_LT(PoseDifference(ConstantVelocityPrediction(a, a, 1.0), a), 1e-15);
+}
+
 TEST(MotionPriorTest, VioIncrementIsTheSonarMotionUnderANonIdentityExtrinsic) {
     const Eigen::Isometry3d T_sonar_camera = sim::DefaultSonarCamera();
     ASSERT_GT(Eigen::AngleAxisd(T_sonar_camera.rotation()).angle(), 0.5);

@@ -234,6 +234,15 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
     config.threshold.initial_threshold_m = std::nan("");
     EXPECT_FALSE(config.IsValid(&why));
     EXPECT_NE(why.find("initial_threshold_m"), std::string::npos);
+    for (const double damping : {-0.1, 1.5, std::nan("")}) {
+        OdometryConfig damped;
+        damped.prior.cv_tilt_rate_damping = damping;
+        EXPECT_FALSE(damped.IsValid(&why)) << damping;
+        EXPECT_NE(why.find("cv_tilt_rate_damping"), std::string::npos);
+    }
+    const auto tilt = load("tilt.yaml", "prior:\n  cv_tilt_rate_damping: 1\n");
+    ASSERT_TRUE(tilt.ok()) << tilt.status().ToString();
+    EXPECT_DOUBLE_EQ(tilt->prior.cv_tilt_rate_damping, 1.0);
     fs::remove_all(dir);
 }
 
