@@ -117,6 +117,17 @@ Status ParsePose(const YAML::Node& node, const std::string& where, Eigen::Isomet
     return Status::Ok();
 }
 
+// The YAML document at `path`: NotFound when it cannot be read, ParseError with the line.
+Result<YAML::Node> LoadYaml(const std::string& path, const std::string& what) {
+    try {
+        return YAML::LoadFile(path);
+    } catch (const YAML::BadFile&) {
+        return NotFound(path + ": cannot read " + what);
+    } catch (const YAML::Exception& e) {
+        return ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+}
+
 // The pose graph's weights (engine/loop_graph.hpp): `graph: {odometry_sigma_m: 0.02, ...}`.
 Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphConfig* graph) {
     if (!node.IsMap()) return ParseError(where + ": key 'graph': expected a map");
@@ -153,14 +164,9 @@ Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphCon
 }  // namespace
 
 Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(path);
-    } catch (const YAML::BadFile&) {
-        return NotFound(path + ": cannot read the pipeline config");
-    } catch (const YAML::Exception& e) {
-        return ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    }
+    const Result<YAML::Node> loaded = LoadYaml(path, "the pipeline config");
+    if (!loaded.ok()) return loaded.status();
+    const YAML::Node& root = *loaded;
     PipelineConfig config;
     if (root.IsNull()) return config;
     if (!root.IsMap()) return ParseError(path + ": the pipeline config must be a YAML map");
@@ -214,14 +220,9 @@ Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
 }
 
 Result<LoopGraphConfig> LoadGraphConfig(const std::string& path) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(path);
-    } catch (const YAML::BadFile&) {
-        return NotFound(path + ": cannot read the pose graph config");
-    } catch (const YAML::Exception& e) {
-        return ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    }
+    const Result<YAML::Node> loaded = LoadYaml(path, "the pose graph config");
+    if (!loaded.ok()) return loaded.status();
+    const YAML::Node& root = *loaded;
     LoopGraphConfig graph;
     if (root.IsNull()) return graph;
     SONARMAP_RETURN_IF_ERROR(ParseGraph(root, path, &graph));
