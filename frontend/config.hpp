@@ -102,7 +102,7 @@ struct MotionPriorConfig {
     // (tunnels, the open chamber) ICP leaves part of each tilt error in the pose, Eq. (8) feeds
     // it into the next prediction as a rate, and the tilt runs away. Sonar-only, seed 1 / 2,
     // 1 against 0: 700 m cave RTE 1.89 -> 0.97 / 3.97 -> 3.08 %, cavern 8.81 -> 3.83 /
-    // 7.32 -> 3.74 %; but pier 8.92 -> 12.79 % and container 10.02 -> 11.00 % (seed 1), where
+    // 7.32 -> 3.74 % (seed 3: 4.63 -> 2.66 %); but pier 8.92 -> 12.79 % and container 10.02 -> 11.00 % (seed 1), where
     // seabed and pilings fix tilt and the plain prediction is the better guess; 0.5 was worse
     // than both on the cave (docs/benchmarks.md, "Session 10"). Off by default; for a sonar
     // mounted near level, since x and y must be roll and pitch.
