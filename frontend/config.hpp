@@ -100,12 +100,12 @@ struct MotionPriorConfig {
     // Eq. (8b) of motion_prior.hpp: the share of the last roll and pitch rate (sonar frame)
     // that the constant-velocity prediction drops, 0 to 1. Where the view hardly fixes tilt
     // (tunnels, the open chamber) ICP leaves part of each tilt error in the pose, Eq. (8) feeds
-    // it into the next prediction as a rate, and the tilt runs away. Sonar-only, seed 1 / 2,
-    // 1 against 0: 700 m cave RTE 1.89 -> 0.97 / 3.97 -> 3.08 %, cavern 8.81 -> 3.83 /
-    // 7.32 -> 3.74 % (seed 3: 4.63 -> 2.66 %); but pier 8.92 -> 12.79 % and container 10.02 -> 11.00 % (seed 1), where
-    // seabed and pilings fix tilt and the plain prediction is the better guess; 0.5 was worse
-    // than both on the cave (docs/benchmarks.md, "Session 10"). Off by default; for a sonar
-    // mounted near level, since x and y must be roll and pitch.
+    // it into the next prediction as a rate, and the tilt runs away. Sonar-only RTE, 1 against
+    // 0: 700 m cave 1.89 -> 0.97 % (seed 1), 3.97 -> 3.08 % (seed 2); cavern 8.81 -> 3.83,
+    // 7.32 -> 3.74, 4.63 -> 2.66 % (seeds 1-3). But pier 8.92 -> 12.79 % and container
+    // 10.02 -> 11.00 % (seed 1): there seabed and pilings fix the tilt and the plain prediction
+    // is the better guess. 0.5 was worse than both on the cave (docs/benchmarks.md, "Session
+    // 10"). Off by default; for a sonar mounted near level (x and y are roll and pitch).
     double cv_tilt_rate_damping = 0.0;
 };
 
