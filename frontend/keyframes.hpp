@@ -19,7 +19,8 @@ struct Keyframe {
     std::vector<Eigen::Vector3f> points_sonar;  // the preprocessed scan (float: memory)
     // Scans since the previous keyframe (this one included) whose motion no aid measured: the
     // VIO prior was selected but had a gap (constant-velocity fallback), or the registration
-    // was skipped. The pose graph loosens the odometry edge that spans them.
+    // was skipped. The pose graph can loosen the odometry edge that spans them
+    // (engine::LoopGraphConfig::odometry_sigma_*_per_unaided, off by default).
     int unaided_scans = 0;
 };
 
