@@ -62,6 +62,16 @@ const char* MapModeName(MapMode mode) { return mode == MapMode::kFusion ? "fusio
 
 namespace {
 
+// A map key as text; a key that is itself a list or a map is a ParseError naming the file
+// (yaml-cpp would throw on it).
+Result<std::string> KeyOf(const YAML::Node& key, const std::string& where) {
+    if (!key.IsScalar()) {
+        return ParseError(where + ": line " + std::to_string(key.Mark().line + 1) +
+                          ": a key must be a plain name, not a list or a map");
+    }
+    return key.Scalar();
+}
+
 // Decodes a scalar of type T at `node`; false on a bad type.
 template <typename T>
 bool Scalar(const YAML::Node& node, T* value) {
@@ -71,7 +81,9 @@ bool Scalar(const YAML::Node& node, T* value) {
 Status ParseSensor(const YAML::Node& node, const std::string& where, SensorModel* sensor) {
     if (!node.IsMap()) return ParseError(where + ": key 'sensor': expected a map");
     for (const auto& entry : node) {
-        const std::string key = entry.first.as<std::string>();
+        const Result<std::string> key_name = KeyOf(entry.first, where);
+        if (!key_name.ok()) return key_name.status();
+        const std::string& key = *key_name;
         bool ok = false;
         if (key == "width") {
             ok = Scalar(entry.second, &sensor->width);
@@ -143,7 +155,9 @@ Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphCon
         {"depth_sigma_m", &LoopGraphConfig::depth_sigma_m},
     };
     for (const auto& entry : node) {
-        const std::string key = entry.first.as<std::string>();
+        const Result<std::string> key_name = KeyOf(entry.first, where);
+        if (!key_name.ok()) return key_name.status();
+        const std::string& key = *key_name;
         bool ok = false;
         bool known = false;
         if (key == "loop_information_from_icp") {
@@ -171,7 +185,9 @@ Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
     if (root.IsNull()) return config;
     if (!root.IsMap()) return ParseError(path + ": the pipeline config must be a YAML map");
     for (const auto& entry : root) {
-        const std::string key = entry.first.as<std::string>();
+        const Result<std::string> key_name = KeyOf(entry.first, path);
+        if (!key_name.ok()) return key_name.status();
+        const std::string& key = *key_name;
         const YAML::Node& value = entry.second;
         bool ok = true;
         if (key == "mode") {
@@ -225,6 +241,7 @@ Result<LoopGraphConfig> LoadGraphConfig(const std::string& path) {
     const YAML::Node& root = *loaded;
     LoopGraphConfig graph;
     if (root.IsNull()) return graph;
+    if (!root.IsMap()) return ParseError(path + ": the pose graph config must be a YAML map");
     SONARMAP_RETURN_IF_ERROR(ParseGraph(root, path, &graph));
     std::string why;
     if (!graph.IsValid(&why)) return InvalidArgument(path + ": " + why);

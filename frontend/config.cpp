@@ -155,6 +155,16 @@ bool OdometryConfig::IsValid(std::string* why) const {
     return true;
 }
 
+namespace {
+
+// A key that is itself a list or a map (yaml-cpp would throw on reading it as text).
+Status ComplexKey(const std::string& path, const YAML::Node& key) {
+    return ParseError(path + ": line " + std::to_string(key.Mark().line + 1) +
+                      ": a key must be a plain name, not a list or a map");
+}
+
+}  // namespace
+
 Result<OdometryConfig> LoadOdometryConfig(const std::string& path) {
     YAML::Node root;
     try {
@@ -168,7 +178,8 @@ Result<OdometryConfig> LoadOdometryConfig(const std::string& path) {
     if (root.IsNull()) return config;
     if (!root.IsMap()) return ParseError(path + ": the odometry config must be a YAML map");
     for (const auto& section : root) {
-        const std::string section_name = section.first.as<std::string>();
+        if (!section.first.IsScalar()) return ComplexKey(path, section.first);
+        const std::string section_name = section.first.Scalar();
         if (section_name == "use_sonar") {
             bool value = true;
             if (!section.second.IsScalar() || !YAML::convert<bool>::decode(section.second, value)) {
@@ -181,7 +192,8 @@ Result<OdometryConfig> LoadOdometryConfig(const std::string& path) {
             return ParseError(path + ": key '" + section_name + "': unknown key or not a map");
         }
         for (const auto& entry : section.second) {
-            const std::string key = section_name + "." + entry.first.as<std::string>();
+            if (!entry.first.IsScalar()) return ComplexKey(path, entry.first);
+            const std::string key = section_name + "." + entry.first.Scalar();
             const auto it = Keys().find(key);
             if (it == Keys().end()) return ParseError(path + ": unknown key '" + key + "'");
             if (!it->second(entry.second, &config)) {

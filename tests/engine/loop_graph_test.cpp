@@ -156,6 +156,19 @@ TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
     EXPECT_NE(message(negative).find("per unaided scan"), std::string::npos) << message(negative);
     EXPECT_EQ(LoadGraphConfig((dir / "missing.yaml").string()).status().code(),
               ErrorCode::kNotFound);
+    const auto complex = LoadGraphConfig(write("complex.yaml", "{[1, 2]: 3}\n"));
+    ASSERT_FALSE(complex.ok());
+    EXPECT_NE(message(complex).find("complex.yaml: line 1: a key must be a plain name"),
+              std::string::npos)
+        << message(complex);
+    const auto nested = LoadPipelineConfig(write("nested.yaml", "graph: {[a]: 1}\n"));
+    ASSERT_FALSE(nested.ok());
+    EXPECT_NE(message(nested).find("nested.yaml: line 1: a key must be a plain name"),
+              std::string::npos)
+        << message(nested);
+    const auto list = LoadGraphConfig(write("list.yaml", "- 1\n"));
+    ASSERT_FALSE(list.ok());
+    EXPECT_NE(message(list).find("the pose graph config must be a YAML map"), std::string::npos);
     const auto section = LoadPipelineConfig(write("section.yaml", "graph: 3\n"));
     ASSERT_FALSE(section.ok());
     EXPECT_NE(message(section).find("'graph': expected a map"), std::string::npos);

@@ -240,6 +240,13 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
         EXPECT_FALSE(damped.IsValid(&why)) << damping;
         EXPECT_NE(why.find("cv_tilt_rate_damping"), std::string::npos);
     }
+    for (const char* text : {"{[1, 2]: 3}\n", "prior: {[a]: 1}\n"}) {  // keys that are lists
+        const auto complex = load("complex.yaml", text);
+        ASSERT_FALSE(complex.ok()) << text;
+        EXPECT_NE(complex.status().message().find("complex.yaml: line 1: a key must be a plain"),
+                  std::string::npos)
+            << complex.status().message();
+    }
     const auto tilt = load("tilt.yaml", "prior:\n  cv_tilt_rate_damping: 1\n");
     ASSERT_TRUE(tilt.ok()) << tilt.status().ToString();
     EXPECT_DOUBLE_EQ(tilt->prior.cv_tilt_rate_damping, 1.0);
