@@ -48,10 +48,15 @@ const std::map<std::string, Setter>& Keys() {
         SONARMAP_KEY(map, max_distance_m, double),
         SONARMAP_KEY(registration, max_iterations, int),
         SONARMAP_KEY(registration, convergence_step, double),
+        SONARMAP_KEY(registration, converge_on_remaining, bool),
         SONARMAP_KEY(registration, coarse_stride, int),
         SONARMAP_KEY(registration, point_to_plane, bool),
         SONARMAP_KEY(registration, coarse_step, double),
         SONARMAP_KEY(registration, max_extrapolation, double),
+        SONARMAP_KEY(registration, cv_converge_on_remaining, bool),
+        SONARMAP_KEY(registration, cv_convergence_step, double),
+        SONARMAP_KEY(registration, cv_max_extrapolation, double),
+        SONARMAP_KEY(registration, cv_max_iterations, int),
         SONARMAP_KEY(registration, min_points, int),
         SONARMAP_KEY(registration, min_correspondences, int),
         SONARMAP_KEY(threshold, initial_threshold_m, double),
@@ -104,8 +109,14 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (registration.max_iterations < 1) {
         return Fail(why, "registration.max_iterations must be >= 1");
     }
+    if (registration.cv_max_iterations < 1) {
+        return Fail(why, "registration.cv_max_iterations must be >= 1");
+    }
     if (!Positive(registration.convergence_step)) {
         return Fail(why, "registration.convergence_step must be > 0");
+    }
+    if (!Positive(registration.cv_convergence_step)) {
+        return Fail(why, "registration.cv_convergence_step must be > 0");
     }
     if (registration.coarse_stride < 1) return Fail(why, "registration.coarse_stride must be >= 1");
     if (!(registration.coarse_step >= registration.convergence_step)) {
@@ -113,6 +124,9 @@ bool OdometryConfig::IsValid(std::string* why) const {
     }
     if (!(registration.max_extrapolation >= 1.0 && registration.max_extrapolation <= 100.0)) {
         return Fail(why, "registration.max_extrapolation must be in [1, 100]");
+    }
+    if (!(registration.cv_max_extrapolation >= 1.0 && registration.cv_max_extrapolation <= 100.0)) {
+        return Fail(why, "registration.cv_max_extrapolation must be in [1, 100]");
     }
     if (registration.min_points < 6 || registration.min_correspondences < 6) {
         return Fail(why, "registration.min_points and min_correspondences must be >= 6");

@@ -39,6 +39,11 @@ struct RegistrationConfig {
     // run (RTE with VIO / sonar-only, mean iterations with VIO): 1e-3: 0.83 / 1.38 %, 2.3;
     // 3e-4: 0.26 / 0.68 %, 5.9; 1e-4 (KISS-ICP's): 0.11 / 0.42 %, 14.6 (2.5x the cost).
     double convergence_step = 3e-4;
+    // Stop on the distance still to go rather than on the step: while the fine steps shrink by
+    // rho = |step| / |previous step| < 1, what is left of the series is |step| / (1 - rho)
+    // (rho capped at 0.95, a 20x look-ahead), and that must fall below convergence_step. It
+    // runs on where ICP creeps and stops at once where it has converged.
+    bool converge_on_remaining = false;
     // Coarse to fine: the first steps use every coarse_stride-th source point; the stride
     // halves once a step is below coarse_step (stride / coarse_stride)^2 (1 cm on every 4th
     // point, 2.5 mm on every 2nd), and the last steps use every point until convergence
@@ -50,6 +55,20 @@ struct RegistrationConfig {
     // stretched by 1 / (1 - rho), at most this much (Aitken's extrapolation of the linear
     // convergence along smooth walls, registration.cpp); 1 disables it.
     double max_extrapolation = 4.0;
+    // Sonar-only runs (constant-velocity prior) use these four instead of
+    // converge_on_remaining, convergence_step, max_extrapolation and max_iterations. With the VIO
+    // prior, the ICP that stops early keeps the prior in the directions the view hardly fixes,
+    // which is right: the VIO is the better guess there (stopping on the remaining distance raised
+    // pier RTE 0.83 -> 1.07 % and container 1.34 -> 2.05 %). The constant-velocity guess is not,
+    // and what ICP leaves undone is fed back as a rate by Eq. (8). Sonar-only RTE, seed 1 (seed 2),
+    // default against these off: 700 m cave 1.89 -> 0.99 % (3.97 -> 0.85 %), cavern 8.81 ->
+    // 4.64 % (7.32 -> 7.16 %), container 10.02 -> 9.16 %, pier 8.92 -> 11.69 % (docs/
+    // benchmarks.md, "Session 11"), at 10-20 % more iterations (odometry_bench: 93 against
+    // 109 scans/s).
+    bool cv_converge_on_remaining = true;
+    double cv_convergence_step = 3e-4;
+    double cv_max_extrapolation = 10.0;
+    int cv_max_iterations = 60;
     // Residual: point-to-point (KISS-ICP) by default; point-to-plane against the local map's
     // voxel normals where a voxel is planar (no residual elsewhere) as an option. See
     // docs/odometry.md for the measured difference.

@@ -92,9 +92,16 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         if (aiding.up_sonar && config_.prior.gravity_weight > 0.0) {
             residuals.gravity = GravityObservation{*aiding.up_sonar, config_.prior.gravity_weight};
         }
+        RegistrationConfig registration = config_.registration;
+        if (prior.kind == PriorKind::kConstantVelocity) {  // sonar-only (config.hpp)
+            registration.converge_on_remaining = registration.cv_converge_on_remaining;
+            registration.convergence_step = registration.cv_convergence_step;
+            registration.max_extrapolation = registration.cv_max_extrapolation;
+            registration.max_iterations = registration.cv_max_iterations;
+        }
         const RegistrationResult reg =
             RegisterScan(points, map_, T_pred, threshold_.MaxCorrespondenceM(),
-                         threshold_.KernelM(), config_.registration, residuals);
+                         threshold_.KernelM(), registration, residuals);
         step.iterations = reg.iterations;
         step.correspondences = reg.correspondences;
         if (reg.correspondences >= config_.registration.min_correspondences &&

@@ -246,6 +246,7 @@ RegistrationResult RegisterScan(const std::vector<Eigen::Vector3d>& source_sonar
     size_t stride = static_cast<size_t>(std::max(1, config.coarse_stride));
     Vector6d previous_step = Vector6d::Zero();  // the last fine step, at the sonar
     bool have_previous = false;
+    double previous_norm = 0.0;  // the last fine Gauss-Newton step's sensor norm
     for (int iteration = 0; iteration < config.max_iterations; ++iteration) {
         NormalEquations eq =
             BuildNormalEquations(source_sonar, stride, map, result.T_world_sonar,
@@ -266,7 +267,13 @@ RegistrationResult RegisterScan(const std::vector<Eigen::Vector3d>& source_sonar
             if (step < config.coarse_step * level * level) stride /= 2;
             continue;
         }
-        if (step < config.convergence_step) {
+        // With converge_on_remaining, what is left of a series shrinking by rho (config.hpp).
+        const double ratio = previous_norm > 0.0 ? step / previous_norm : 1.0;
+        const double remaining = config.converge_on_remaining && ratio < 1.0
+                                     ? step / (1.0 - std::min(ratio, 0.95))
+                                     : step;
+        previous_norm = step;
+        if (remaining < config.convergence_step) {
             result.converged = true;
             break;
         }

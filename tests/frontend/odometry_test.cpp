@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <utility>
 
 #include "engine/odometry_run.hpp"
 #include "engine/trajectory_metrics.hpp"
@@ -82,6 +84,23 @@ TEST_F(OdometryRunTest, SonarWithVioPriorBeatsTheVioPriorAlone) {
     const engine::TrajectoryMetrics vio = Evaluate(config);
     EXPECT_LT(fused.rte_percent, 0.75);
     EXPECT_LT(fused.rte_percent, vio.rte_percent);
+}
+
+// Sonar-only registration runs on the cv_ settings (RegistrationConfig), the VIO-aided one on
+// the plain ones: capping cv_max_iterations at 1 caps the constant-velocity run only.
+TEST_F(OdometryRunTest, SonarOnlyRegistersWithTheConstantVelocitySettings) {
+    const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+    OdometryConfig config;
+    config.registration.cv_max_iterations = 1;
+    const auto sonar_only = engine::RunOdometry(*dataset, config);
+    ASSERT_TRUE(sonar_only.ok()) << sonar_only.status().ToString();
+    EXPECT_GT(sonar_only->summary.registered, 300u);
+    EXPECT_DOUBLE_EQ(sonar_only->summary.mean_iterations, 1.0);
+    config.prior.kind = PriorKind::kVio;
+    const auto aided = engine::RunOdometry(*dataset, config);
+    ASSERT_TRUE(aided.ok()) << aided.status().ToString();
+    EXPECT_GT(aided->summary.mean_iterations, 2.0);
 }
 
 TEST_F(OdometryRunTest, VioPriorOnADatasetWithoutOneIsAnError) {
@@ -247,6 +266,17 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
                   std::string::npos)
             << complex.status().message();
     }
+    for (const auto& [key, value] : {std::pair<std::string, std::string>{"cv_max_iterations", "0"},
+                                     {"cv_max_extrapolation", "0.5"},
+                                     {"cv_max_extrapolation", "nan"}}) {
+        const auto bad = load("cv.yaml", "registration:\n  " + key + ": " + value + "\n");
+        ASSERT_FALSE(bad.ok()) << key << " " << value;
+        EXPECT_NE(bad.status().message().find("registration." + key), std::string::npos)
+            << bad.status().message();
+    }
+    const auto cv = load("cv.yaml", "registration:\n  cv_converge_on_remaining: false\n");
+    ASSERT_TRUE(cv.ok()) << cv.status().ToString();
+    EXPECT_FALSE(cv->registration.cv_converge_on_remaining);
     const auto tilt = load("tilt.yaml", "prior:\n  cv_tilt_rate_damping: 1\n");
     ASSERT_TRUE(tilt.ok()) << tilt.status().ToString();
     EXPECT_DOUBLE_EQ(tilt->prior.cv_tilt_rate_damping, 1.0);

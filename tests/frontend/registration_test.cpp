@@ -71,7 +71,8 @@ struct Recovery {
 
 // One 5 Hz step (0.1 m, 1 deg about a skew axis: 0.5 m/s, 5 deg/s), registered from an initial
 // guess off by the whole motion (identity prediction), the reference scan whole as the map.
-Recovery RecoverStep(bool point_to_plane, double max_extrapolation = 4.0) {
+Recovery RecoverStep(bool point_to_plane, double max_extrapolation = 4.0,
+                     double convergence_step = 1e-6, bool converge_on_remaining = false) {
     Eigen::Isometry3d T_world_a = Eigen::Isometry3d::Identity();
     T_world_a.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();  // looking along +x
     T_world_a.translation() = Eigen::Vector3d(0.4, -0.3, 0.2);
@@ -94,7 +95,8 @@ Recovery RecoverStep(bool point_to_plane, double max_extrapolation = 4.0) {
     RegistrationConfig registration = config.registration;
     registration.point_to_plane = point_to_plane;
     registration.max_iterations = 100;
-    registration.convergence_step = 1e-6;
+    registration.convergence_step = convergence_step;
+    registration.converge_on_remaining = converge_on_remaining;
     registration.max_extrapolation = max_extrapolation;
     // Coarse to fine, as the adaptive threshold does over a run: a wide gate from the poor
     // start, then the gate of a converged run.
@@ -142,6 +144,28 @@ TEST(RegistrationTest, ExtrapolationReachesTheSamePoseInFewerIterations) {
     EXPECT_LT(AngleDeg(difference), 0.01);
     EXPECT_LT(stretched.result.iterations, 0.8 * plain.result.iterations)
         << "plain " << plain.result.iterations << ", extrapolated " << stretched.result.iterations;
+}
+
+// Point-to-point creeps (steps shrinking by rho ~0.8-0.9), so stopping when the step falls below
+// the default 3e-4 leaves ~step / (1 - rho) undone. Stopping on that remaining distance
+// (RegistrationConfig::converge_on_remaining, with the sonar-only extrapolation of 10) must
+// land much nearer the fixed point that a 1e-6 stop reaches (measured: 0.11 against 0.95 mm +
+// mrad), at more iterations than the plain stop and fewer than the 1e-6 one (27, 22, 37).
+TEST(RegistrationTest, StoppingOnTheRemainingDistanceLandsNearerTheFixedPoint) {
+    const Recovery fixed = RecoverStep(/*point_to_plane=*/false, /*max_extrapolation=*/10.0);
+    const Recovery plain = RecoverStep(false, 10.0, /*convergence_step=*/3e-4);
+    const Recovery remaining = RecoverStep(false, 10.0, 3e-4, /*converge_on_remaining=*/true);
+    ASSERT_TRUE(fixed.result.converged);
+    ASSERT_TRUE(plain.result.converged);
+    ASSERT_TRUE(remaining.result.converged);
+    const auto off_fixed = [&](const Recovery& r) {
+        const Eigen::Isometry3d d = fixed.result.T_world_sonar.inverse() * r.result.T_world_sonar;
+        return d.translation().norm() + AngleDeg(d) * M_PI / 180.0;
+    };
+    EXPECT_LT(off_fixed(remaining), 0.5 * off_fixed(plain))
+        << "plain " << off_fixed(plain) << ", remaining " << off_fixed(remaining);
+    EXPECT_GT(remaining.result.iterations, plain.result.iterations);
+    EXPECT_LT(remaining.result.iterations, fixed.result.iterations);
 }
 
 // The pruned 2 x 2 x 2 search (voxel_hash_map.cpp) must still find every map point within
