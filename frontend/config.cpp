@@ -122,6 +122,9 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (!(registration.coarse_step >= registration.convergence_step)) {
         return Fail(why, "registration.coarse_step must be >= registration.convergence_step");
     }
+    if (!(registration.coarse_step >= registration.cv_convergence_step)) {
+        return Fail(why, "registration.coarse_step must be >= registration.cv_convergence_step");
+    }
     if (!(registration.max_extrapolation >= 1.0 && registration.max_extrapolation <= 100.0)) {
         return Fail(why, "registration.max_extrapolation must be in [1, 100]");
     }

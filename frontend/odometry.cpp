@@ -11,6 +11,18 @@
 namespace sonarmap::frontend {
 namespace {
 
+// Sonar-only runs (constant-velocity prior) register with the cv_ keys (config.hpp).
+RegistrationConfig RegistrationFor(const OdometryConfig& config) {
+    RegistrationConfig registration = config.registration;
+    if (config.prior.kind == PriorKind::kConstantVelocity) {
+        registration.converge_on_remaining = registration.cv_converge_on_remaining;
+        registration.convergence_step = registration.cv_convergence_step;
+        registration.max_extrapolation = registration.cv_max_extrapolation;
+        registration.max_iterations = registration.cv_max_iterations;
+    }
+    return registration;
+}
+
 // Products of poses lose orthonormality slowly; re-project the rotation onto SO(3).
 Eigen::Isometry3d Orthonormalized(Eigen::Isometry3d T) {
     T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
@@ -22,6 +34,7 @@ Eigen::Isometry3d Orthonormalized(Eigen::Isometry3d T) {
 Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
                    const Eigen::Isometry3d& T_world_sonar_first)
     : config_(config),
+      registration_(RegistrationFor(config)),
       sensor_(sensor),
       directions_(PixelDirections(sensor)),
       T_world_sonar_first_(T_world_sonar_first),
@@ -92,16 +105,9 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         if (aiding.up_sonar && config_.prior.gravity_weight > 0.0) {
             residuals.gravity = GravityObservation{*aiding.up_sonar, config_.prior.gravity_weight};
         }
-        RegistrationConfig registration = config_.registration;
-        if (prior.kind == PriorKind::kConstantVelocity) {  // sonar-only (config.hpp)
-            registration.converge_on_remaining = registration.cv_converge_on_remaining;
-            registration.convergence_step = registration.cv_convergence_step;
-            registration.max_extrapolation = registration.cv_max_extrapolation;
-            registration.max_iterations = registration.cv_max_iterations;
-        }
         const RegistrationResult reg =
             RegisterScan(points, map_, T_pred, threshold_.MaxCorrespondenceM(),
-                         threshold_.KernelM(), registration, residuals);
+                         threshold_.KernelM(), registration_, residuals);
         step.iterations = reg.iterations;
         step.correspondences = reg.correspondences;
         if (reg.correspondences >= config_.registration.min_correspondences &&

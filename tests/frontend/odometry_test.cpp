@@ -267,6 +267,8 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
             << complex.status().message();
     }
     for (const auto& [key, value] : {std::pair<std::string, std::string>{"cv_max_iterations", "0"},
+                                     {"cv_convergence_step", "0"},
+                                     {"cv_convergence_step", "1"},  // above coarse_step
                                      {"cv_max_extrapolation", "0.5"},
                                      {"cv_max_extrapolation", "nan"}}) {
         const auto bad = load("cv.yaml", "registration:\n  " + key + ": " + value + "\n");
