@@ -107,10 +107,13 @@ void AddPointToPlane(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const E
 }
 
 // Every `stride`-th source point takes part.
+// memos[i]: source point i's last nearest-point answer (VoxelHashMap::NearestMemo), one per
+// source point; each range of the reduction touches only its own points' entries.
 NormalEquations BuildNormalEquations(const std::vector<Eigen::Vector3d>& source_sonar,
                                      size_t stride, const VoxelHashMap& map,
                                      const Eigen::Isometry3d& T, double max_correspondence_m,
-                                     double kernel_m, bool point_to_plane) {
+                                     double kernel_m, bool point_to_plane,
+                                     std::vector<VoxelHashMap::NearestMemo>* memos) {
     constexpr size_t kGrain = 512;
     const size_t n = (source_sonar.size() + stride - 1) / stride;
     const MomentSums total = tbb::parallel_deterministic_reduce(
@@ -120,8 +123,9 @@ NormalEquations BuildNormalEquations(const std::vector<Eigen::Vector3d>& source_
             double distance_m = 0.0;
             for (size_t k = range.begin(); k != range.end(); ++k) {
                 const Eigen::Vector3d p = T * source_sonar[k * stride];
+                VoxelHashMap::NearestMemo* memo = &(*memos)[k * stride];
                 if (point_to_plane) {
-                    if (!map.ClosestSurface(p, &q, &normal, &distance_m) ||
+                    if (!map.ClosestSurface(p, &q, &normal, &distance_m, memo) ||
                         distance_m > max_correspondence_m) {
                         continue;
                     }
@@ -130,7 +134,7 @@ NormalEquations BuildNormalEquations(const std::vector<Eigen::Vector3d>& source_
                     if (normal.squaredNorm() < 0.5) continue;
                     AddPointToPlane(p, q, normal, kernel_m, &sums);
                 } else {
-                    if (!map.ClosestNeighbour(p, &q, &distance_m) ||
+                    if (!map.ClosestNeighbour(p, &q, &distance_m, memo) ||
                         distance_m > max_correspondence_m) {
                         continue;
                     }
@@ -247,10 +251,11 @@ RegistrationResult RegisterScan(const std::vector<Eigen::Vector3d>& source_sonar
     Vector6d previous_step = Vector6d::Zero();  // the last fine step, at the sonar
     bool have_previous = false;
     double previous_norm = 0.0;  // the last fine Gauss-Newton step's sensor norm
+    std::vector<VoxelHashMap::NearestMemo> memos(source_sonar.size());
     for (int iteration = 0; iteration < config.max_iterations; ++iteration) {
         NormalEquations eq =
             BuildNormalEquations(source_sonar, stride, map, result.T_world_sonar,
-                                 max_correspondence_m, kernel_m, config.point_to_plane);
+                                 max_correspondence_m, kernel_m, config.point_to_plane, &memos);
         result.iterations = iteration + 1;
         result.correspondences = eq.count * static_cast<int>(stride);
         if (result.correspondences < config.min_correspondences) return result;

@@ -137,7 +137,11 @@ void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
 // the side of the voxel's half that p lies in): every map point within voxel_m / 2 of p is
 // among them, at 8 look-ups instead of 27. Gates beyond voxel_m / 2 are only needed in the
 // first iterations after a poor prediction, where a near-enough neighbour suffices.
-std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* distance2) const {
+std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* distance2,
+                                     NearestMemo* memo) const {
+    const Eigen::Vector3f p = p_world.cast<float>();
+    const bool near_memo = memo != nullptr && memo->index >= 0 &&
+                           (p - memo->from).squaredNorm() < memo->margin * memo->margin;
     const Eigen::Vector3d scaled = p_world / voxel_m_;
     const Voxel centre(static_cast<int>(std::floor(scaled.x())),
                        static_cast<int>(std::floor(scaled.y())),
@@ -145,6 +149,13 @@ std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* dist
     const Eigen::Vector3d offset = scaled - centre.cast<double>();  // in [0, 1)^3
     const Voxel side(offset.x() < 0.5 ? -1 : 1, offset.y() < 0.5 ? -1 : 1,
                      offset.z() < 0.5 ? -1 : 1);
+    // The half-voxel cell: which 8 voxels are searched.
+    const std::uint64_t cell =
+        memo != nullptr ? Key(2 * centre + (side.array() > 0).cast<int>().matrix()) : 0;
+    if (near_memo && memo->cell == cell) {
+        *distance2 = (points_[static_cast<size_t>(memo->index)] - p).squaredNorm();
+        return memo->index;
+    }
     // Own voxel first; a neighbour whose nearest face is already farther than the best point
     // cannot hold a nearer one and is skipped (the same point as visiting all eight, to float
     // rounding): near a surface that is ~2 look-ups instead of 8.
@@ -153,13 +164,16 @@ std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* dist
         const double d = (side(a) < 0 ? offset(a) : 1.0 - offset(a)) * voxel_m_;
         face2(a) = static_cast<float>(d * d);
     }
-    const Eigen::Vector3f p = p_world.cast<float>();
     float best2 = std::numeric_limits<float>::max();
+    float second2 = std::numeric_limits<float>::max();  // a lower bound on any other point
     std::ptrdiff_t best = -1;
     for (int k = 0; k < 8; ++k) {
         const float bound2 = ((k & 1) ? face2.x() : 0.0f) + ((k & 2) ? face2.y() : 0.0f) +
                              ((k & 4) ? face2.z() : 0.0f);
-        if (bound2 >= best2) continue;
+        if (bound2 >= best2) {
+            second2 = std::min(second2, bound2);
+            continue;
+        }
         const Voxel v(centre.x() + ((k & 1) ? side.x() : 0), centre.y() + ((k & 2) ? side.y() : 0),
                       centre.z() + ((k & 4) ? side.z() : 0));
         const std::uint64_t key = Key(v);
@@ -169,10 +183,22 @@ std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* dist
         const int count = counts_[static_cast<size_t>(block)];
         for (int i = 0; i < count; ++i) {
             const float d2 = (points_[first + i] - p).squaredNorm();
-            if (d2 < best2) best2 = d2, best = static_cast<std::ptrdiff_t>(first + i);
+            if (d2 < best2) {
+                second2 = best2;
+                best2 = d2, best = static_cast<std::ptrdiff_t>(first + i);
+            } else if (d2 < second2) {
+                second2 = d2;
+            }
         }
     }
     *distance2 = best2;
+    if (memo != nullptr) {
+        memo->index = best;
+        memo->cell = cell;
+        memo->from = p;
+        // Slightly under the bound, for the float rounding of the distances.
+        memo->margin = best < 0 ? 0.0f : 0.499f * (std::sqrt(second2) - std::sqrt(best2));
+    }
     return best;
 }
 
@@ -181,9 +207,9 @@ std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* dist
 // among them, at 8 look-ups instead of 27. Gates beyond voxel_m / 2 are only needed in the
 // first iterations after a poor prediction, where a near-enough neighbour suffices.
 bool VoxelHashMap::ClosestNeighbour(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
-                                    double* distance_m) const {
+                                    double* distance_m, NearestMemo* memo) const {
     float distance2 = 0.0f;
-    const std::ptrdiff_t best = Closest(p_world, &distance2);
+    const std::ptrdiff_t best = Closest(p_world, &distance2, memo);
     if (best < 0) return false;
     *closest = points_[static_cast<size_t>(best)].cast<double>();
     *distance_m = std::sqrt(static_cast<double>(distance2));
@@ -191,9 +217,10 @@ bool VoxelHashMap::ClosestNeighbour(const Eigen::Vector3d& p_world, Eigen::Vecto
 }
 
 bool VoxelHashMap::ClosestSurface(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
-                                  Eigen::Vector3d* normal, double* distance_m) const {
+                                  Eigen::Vector3d* normal, double* distance_m,
+                                  NearestMemo* memo) const {
     float distance2 = 0.0f;
-    const std::ptrdiff_t best = Closest(p_world, &distance2);
+    const std::ptrdiff_t best = Closest(p_world, &distance2, memo);
     if (best < 0) return false;
     *closest = points_[static_cast<size_t>(best)].cast<double>();
     *normal = normals_[static_cast<size_t>(best) / static_cast<size_t>(max_points_)].cast<double>();

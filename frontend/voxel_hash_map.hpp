@@ -1,6 +1,7 @@
 // The local map: world-frame points in a voxel hash map with a cap on points per voxel, and
 // removal of voxels far from the sonar (KISS-ICP's VoxelHashMap, scaled for a 15 m sonar).
-// Storage is flat for speed (nearest-neighbour queries are ~70 % of the odometry's time): an
+// Storage is flat for speed (nearest-neighbour queries were ~85 % of the odometry's time before
+// NearestMemo let ICP's later iterations skip most of them): an
 // open-addressing table (linear probing, power-of-two size) from the packed voxel key to a
 // block of max_points_per_voxel float points. Each voxel also keeps the moments of every point
 // that ever fell in it (beyond the cap), and from them a surface normal where the points are
@@ -34,6 +35,20 @@ struct VoxelHash {
 
 class VoxelHashMap {
   public:
+    // What a nearest-point search found, kept per source point so that the next query for
+    // the same point can skip the search: ICP's fine iterations move each point by a fraction
+    // of a millimetre, and the nearest point cannot change while the query stays in the
+    // same half-voxel cell (which picks the 8 voxels searched) and within `margin` of `from`:
+    // margin = (second nearest - nearest) / 2 over the searched points, since a query moved
+    // by delta is at most nearest + delta from the old nearest point and at least
+    // second - delta from any other. The answer is a fresh search's.
+    struct NearestMemo {
+        std::ptrdiff_t index = -1;  // the point found; -1: search
+        std::uint64_t cell = 0;     // the half-voxel cell searched from
+        Eigen::Vector3f from = Eigen::Vector3f::Zero();
+        float margin = 0.0f;
+    };
+
     // `with_normals`: keep the voxel moments and normals ClosestSurface needs (point-to-plane
     // registration); without them AddPoints does no per-voxel work beyond storing points.
     VoxelHashMap(double voxel_size_m, double max_distance_m, int max_points_per_voxel,
@@ -50,13 +65,15 @@ class VoxelHashMap {
     void RemoveFarAway(const Eigen::Vector3d& origin_world);
 
     // The closest map point to `p_world` among the 8 voxels nearest to it; false when none.
+    // `memo` (optional): the last answer for this query point, used and updated (NearestMemo).
     bool ClosestNeighbour(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
-                          double* distance_m) const;
+                          double* distance_m, NearestMemo* memo = nullptr) const;
 
     // As ClosestNeighbour, and the closest point's voxel normal (unit; zero where the voxel's
     // points are not planar or too few, and always zero on a map built without normals).
     bool ClosestSurface(const Eigen::Vector3d& p_world, Eigen::Vector3d* closest,
-                        Eigen::Vector3d* normal, double* distance_m) const;
+                        Eigen::Vector3d* normal, double* distance_m,
+                        NearestMemo* memo = nullptr) const;
 
     std::vector<Eigen::Vector3d> Points() const;
 
@@ -69,8 +86,10 @@ class VoxelHashMap {
     };
 
     static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-    // Index into points_ of the closest point to p among the 8 nearest voxels, or -1.
-    std::ptrdiff_t Closest(const Eigen::Vector3d& p_world, float* distance2) const;
+    // Index into points_ of the closest point to p among the 8 nearest voxels, or -1; with
+    // `memo`, from it when it still holds, and recorded in it after a search.
+    std::ptrdiff_t Closest(const Eigen::Vector3d& p_world, float* distance2,
+                           NearestMemo* memo) const;
     void UpdateNormal(size_t block);
     static std::uint64_t Key(const Voxel& v);
     // Block index of voxel `key`, or -1.

@@ -195,6 +195,48 @@ TEST(VoxelHashMapTest, ClosestNeighbourMatchesBruteForceWithinHalfAVoxel) {
     EXPECT_GT(checked, 1000);
 }
 
+// A remembered answer (VoxelHashMap::NearestMemo) must be the answer a fresh search gives, for
+// queries that drift as ICP's do: many small moves that now and then cross a half-voxel border
+// (a new set of 8 voxels) or bring another map point nearer than the remembered one. Most of
+// the answers must come from the memo, or it saves nothing.
+TEST(VoxelHashMapTest, RememberedNearestPointIsTheFreshSearchsAnswer) {
+    const double voxel_m = 0.15;
+    VoxelHashMap map(voxel_m, 1e9, 8, /*with_normals=*/true);
+    std::mt19937 random(11);
+    std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
+    std::vector<Eigen::Vector3d> points(4000);
+    for (Eigen::Vector3d& p : points)
+        p = {coordinate(random), coordinate(random), coordinate(random)};
+    map.AddPoints(points);
+    std::normal_distribution<double> move(0.0, 1.0);
+    int compared = 0, reused = 0;
+    for (int walk = 0; walk < 300; ++walk) {
+        Eigen::Vector3d q(0.8 * coordinate(random), 0.8 * coordinate(random),
+                          0.8 * coordinate(random));
+        VoxelHashMap::NearestMemo memo;
+        for (int step = 0; step < 40; ++step) {
+            // Steps of 0.3 mm to 3 cm: below and above the typical margins.
+            const double size_m = step % 4 == 3 ? 0.03 : 3e-4 * (1 + step % 10);
+            q += size_m * Eigen::Vector3d(move(random), move(random), move(random));
+            Eigen::Vector3d fresh, remembered, fresh_normal, remembered_normal;
+            double fresh_m = 0.0, remembered_m = 0.0;
+            const bool fresh_found = map.ClosestSurface(q, &fresh, &fresh_normal, &fresh_m);
+            const VoxelHashMap::NearestMemo before = memo;
+            const bool remembered_found =
+                map.ClosestSurface(q, &remembered, &remembered_normal, &remembered_m, &memo);
+            ASSERT_EQ(fresh_found, remembered_found) << "walk " << walk << " step " << step;
+            if (!fresh_found) continue;
+            ASSERT_EQ(fresh, remembered) << "walk " << walk << " step " << step;
+            ASSERT_EQ(fresh_normal, remembered_normal);
+            ASSERT_NEAR(fresh_m, remembered_m, 1e-6);
+            ++compared;
+            reused += before.index >= 0 && memo.from == before.from;
+        }
+    }
+    EXPECT_GT(compared, 10000);
+    EXPECT_GT(reused, compared / 4) << reused << " of " << compared << " answers remembered";
+}
+
 TEST(AdaptiveThresholdTest, ShrinksAsMotionGetsPredictable) {
     AdaptiveThresholdConfig config;
     AdaptiveThreshold threshold(config, 15.0);
