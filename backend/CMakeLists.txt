@@ -2,4 +2,4 @@
 sonarmap_component(backend
     SOURCES pose_graph.cpp surfel_icp.cpp loop_closure.cpp
     PUBLIC_DEPS sonarmap::core sonarmap::frontend Eigen3::Eigen
-    PRIVATE_DEPS Ceres::ceres)
+    PRIVATE_DEPS Ceres::ceres TBB::tbb)

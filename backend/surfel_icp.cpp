@@ -1,5 +1,8 @@
 #include "backend/surfel_icp.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -34,6 +37,24 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
     return s;
 }
 
+size_t Hash(std::uint64_t key) { return static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> 20); }
+
+// Eq. (2)'s sums over a range of source points.
+struct PlaneSums {
+    Matrix6d H = Matrix6d::Zero();
+    Vector6d g = Vector6d::Zero();
+    double sum_sq = 0.0, sum_range = 0.0;
+    int count = 0;
+    PlaneSums& operator+=(const PlaneSums& o) {
+        H += o.H;
+        g += o.g;
+        sum_sq += o.sum_sq;
+        sum_range += o.sum_range;
+        count += o.count;
+        return *this;
+    }
+};
+
 }  // namespace
 
 SurfelMap::SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m, double sample_m,
@@ -48,6 +69,7 @@ SurfelMap::SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m,
         const Eigen::Vector3i v = VoxelOf(p, voxel_m);
         voxels[Key(v.x(), v.y(), v.z())].push_back(p);
     }
+    std::vector<std::uint64_t> keys;  // of surfels_
     for (auto& [key, members] : voxels) {
         if (static_cast<int>(members.size()) < min_points) continue;
         Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -61,38 +83,96 @@ SurfelMap::SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m,
         const Eigen::Vector3d lambda = eigen.eigenvalues();  // ascending
         // A surface patch: thin in one direction against the other two.
         if (!(lambda(0) < 0.1 * lambda(1))) continue;
-        index_.emplace_back(key, static_cast<int>(surfels_.size()));
+        keys.push_back(key);
         surfels_.push_back({eigen.eigenvectors().col(0), std::move(members)});
     }
-    std::sort(index_.begin(), index_.end());
+    size_t size = 16;
+    while (size < 2 * keys.size()) size *= 2;
+    table_.assign(size, Slot{});
+    for (size_t i = 0; i < keys.size(); ++i) {
+        size_t slot = Hash(keys[i]) & (size - 1);
+        while (table_[slot].surfel >= 0) slot = (slot + 1) & (size - 1);
+        table_[slot] = Slot{keys[i], static_cast<int>(i)};
+    }
 }
 
+int SurfelMap::Find(std::uint64_t key) const {
+    const size_t mask = table_.size() - 1;
+    for (size_t slot = Hash(key) & mask;; slot = (slot + 1) & mask) {
+        if (table_[slot].surfel < 0) return -1;
+        if (table_[slot].key == key) return table_[slot].surfel;
+    }
+}
+
+// The 27 voxels around p's, its own first: a neighbour whose nearest face or edge or corner is
+// already farther than the best point cannot hold a nearer one and is skipped (the same answer
+// as visiting all 27). With `memo`, its answer is reused while it holds (NearestMemo).
 bool SurfelMap::Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen::Vector3d* normal,
-                        double* distance_m) const {
+                        double* distance_m, NearestMemo* memo) const {
     const Eigen::Vector3i v = VoxelOf(p, voxel_m_);
-    double best = std::numeric_limits<double>::infinity();
-    const Eigen::Vector3d* best_point = nullptr;
-    const Eigen::Vector3d* best_normal = nullptr;
-    for (int dx = -1; dx <= 1; ++dx) {
-        for (int dy = -1; dy <= 1; ++dy) {
-            for (int dz = -1; dz <= 1; ++dz) {
-                const std::uint64_t key = Key(v.x() + dx, v.y() + dy, v.z() + dz);
-                const auto it = std::lower_bound(index_.begin(), index_.end(), key,
-                                                 [](const std::pair<std::uint64_t, int>& e,
-                                                    std::uint64_t k) { return e.first < k; });
-                if (it == index_.end() || it->first != key) continue;
-                const Surfel& s = surfels_[it->second];
-                for (const Eigen::Vector3d& q : s.points) {
-                    const double d = (q - p).squaredNorm();
-                    if (d < best) best = d, best_point = &q, best_normal = &s.normal;
+    const std::uint64_t own = Key(v.x(), v.y(), v.z());
+    if (memo != nullptr && memo->surfel >= 0 && memo->voxel == own &&
+        (p - memo->from).squaredNorm() < memo->margin * memo->margin) {
+        const Surfel& s = surfels_[static_cast<size_t>(memo->surfel)];
+        *point = s.points[static_cast<size_t>(memo->point)];
+        *normal = s.normal;
+        *distance_m = (*point - p).norm();
+        return true;
+    }
+    // Squared distance from p to the voxel's lower and upper face along each axis.
+    const Eigen::Vector3d offset = p / voxel_m_ - v.cast<double>();
+    Eigen::Vector3d below2, above2;
+    for (int a = 0; a < 3; ++a) {
+        below2(a) = std::pow(offset(a) * voxel_m_, 2);
+        above2(a) = std::pow((1.0 - offset(a)) * voxel_m_, 2);
+    }
+    double best2 = std::numeric_limits<double>::infinity();
+    double second2 = std::numeric_limits<double>::infinity();  // a lower bound on any other
+    int best_surfel = -1, best_point = -1;
+    // Own voxel, then the 6 face, 12 edge and 8 corner neighbours.
+    for (int ring = 0; ring <= 3; ++ring) {
+        for (int dx = -1; dx <= 1; ++dx) {
+            for (int dy = -1; dy <= 1; ++dy) {
+                for (int dz = -1; dz <= 1; ++dz) {
+                    if (std::abs(dx) + std::abs(dy) + std::abs(dz) != ring) continue;
+                    const Eigen::Vector3i d(dx, dy, dz);
+                    double bound2 = 0.0;
+                    for (int a = 0; a < 3; ++a) {
+                        bound2 += d(a) < 0 ? below2(a) : d(a) > 0 ? above2(a) : 0.0;
+                    }
+                    if (bound2 >= best2) {
+                        second2 = std::min(second2, bound2);
+                        continue;
+                    }
+                    const int found = Find(Key(v.x() + dx, v.y() + dy, v.z() + dz));
+                    if (found < 0) continue;
+                    const Surfel& s = surfels_[static_cast<size_t>(found)];
+                    for (size_t i = 0; i < s.points.size(); ++i) {
+                        const double d2 = (s.points[i] - p).squaredNorm();
+                        if (d2 < best2) {
+                            second2 = best2;
+                            best2 = d2, best_surfel = found, best_point = static_cast<int>(i);
+                        } else if (d2 < second2) {
+                            second2 = d2;
+                        }
+                    }
                 }
             }
         }
     }
-    if (best_point == nullptr) return false;
-    *point = *best_point;
-    *normal = *best_normal;
-    *distance_m = std::sqrt(best);
+    if (memo != nullptr) {
+        memo->surfel = best_surfel;
+        memo->point = best_point;
+        memo->voxel = own;
+        memo->from = p;
+        // Slightly under the bound, for rounding.
+        memo->margin = best_surfel < 0 ? 0.0 : 0.499 * (std::sqrt(second2) - std::sqrt(best2));
+    }
+    if (best_surfel < 0) return false;
+    const Surfel& s = surfels_[static_cast<size_t>(best_surfel)];
+    *point = s.points[static_cast<size_t>(best_point)];
+    *normal = s.normal;
+    *distance_m = std::sqrt(best2);
     return true;
 }
 
@@ -103,27 +183,34 @@ SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, co
     result.T = T_initial;
     const double kappa = 0.5 * map.voxel_m();  // Geman-McClure scale of Eq. (2)
     Matrix6d H = Matrix6d::Zero();
+    std::vector<SurfelMap::NearestMemo> memos(source.size());  // one per source point
     for (int iteration = 0; iteration < max_iterations; ++iteration) {
-        H.setZero();
-        Vector6d g = Vector6d::Zero();
-        double sum_sq = 0.0, sum_range = 0.0;
-        int count = 0;
-        for (const Eigen::Vector3d& p : source) {
-            const Eigen::Vector3d q = result.T * p;
-            Eigen::Vector3d c, n;
-            double d = 0.0;
-            if (!map.Nearest(q, &c, &n, &d) || d > max_distance_m) continue;
-            const double r = n.dot(q - c);
-            Eigen::Matrix<double, 1, 6> J;
-            J.head<3>() = n.transpose();
-            J.tail<3>() = -n.transpose() * Skew(q);
-            const double w = kappa * kappa / ((kappa + r * r) * (kappa + r * r));
-            H += w * J.transpose() * J;
-            g += w * J.transpose() * r;
-            sum_sq += r * r;
-            sum_range += q.norm();
-            ++count;
-        }
+        const PlaneSums sums = tbb::parallel_deterministic_reduce(
+            tbb::blocked_range<size_t>(0, source.size(), 256), PlaneSums{},
+            [&](const tbb::blocked_range<size_t>& range, PlaneSums part) {
+                for (size_t i = range.begin(); i != range.end(); ++i) {
+                    const Eigen::Vector3d q = result.T * source[i];
+                    Eigen::Vector3d c, n;
+                    double d = 0.0;
+                    if (!map.Nearest(q, &c, &n, &d, &memos[i]) || d > max_distance_m) continue;
+                    const double r = n.dot(q - c);
+                    Eigen::Matrix<double, 1, 6> J;
+                    J.head<3>() = n.transpose();
+                    J.tail<3>() = -n.transpose() * Skew(q);
+                    const double w = kappa * kappa / ((kappa + r * r) * (kappa + r * r));
+                    part.H.noalias() += w * J.transpose() * J;
+                    part.g.noalias() += w * J.transpose() * r;
+                    part.sum_sq += r * r;
+                    part.sum_range += q.norm();
+                    ++part.count;
+                }
+                return part;
+            },
+            [](PlaneSums a, const PlaneSums& b) { return a += b; });
+        H = sums.H;
+        Vector6d g = sums.g;
+        const double sum_sq = sums.sum_sq, sum_range = sums.sum_range;
+        const int count = sums.count;
         result.correspondences = count;
         result.iterations = iteration + 1;
         if (count < 6) break;

@@ -12,6 +12,10 @@
 // The Hessian H = sum w_i J_i^T J_i also tells how well the geometry constrains the pose: its
 // smallest eigenvalue over the largest (translation block) near zero means a featureless tunnel
 // section that could slide along its axis — such a match is not trusted.
+// Speed (a loop candidate is a few hundred thousand nearest-point queries): the sums of Eq. (2)
+// run in a TBB deterministic reduction over the source, the 27-voxel search skips neighbours
+// farther than the best point so far, and each source point remembers its answer between
+// iterations (SurfelMap::NearestMemo). The answers are those of visiting all 27 voxels.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -28,20 +32,39 @@ class SurfelMap {
     SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m, double sample_m = 0.05,
               int min_points = 6);
 
+    // A search's answer kept for the next query of the same source point, as
+    // frontend::VoxelHashMap::NearestMemo: while the query stays in the same voxel (the same
+    // 27 are searched) and within `margin` = (second nearest - nearest) / 2 of `from`, the
+    // nearest point cannot have changed. The answer is a fresh search's.
+    struct NearestMemo {
+        int surfel = -1;  // -1: search
+        int point = 0;
+        std::uint64_t voxel = 0;
+        Eigen::Vector3d from = Eigen::Vector3d::Zero();
+        double margin = 0.0;
+    };
+
     size_t size() const { return surfels_.size(); }
     double voxel_m() const { return voxel_m_; }
-    // The submap point nearest `p` among the 27 voxels around it, with its voxel's normal.
+    // The submap point nearest `p` among the 27 voxels around it, with its voxel's normal;
+    // `memo` (optional) is used and updated.
     bool Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen::Vector3d* normal,
-                 double* distance_m) const;
+                 double* distance_m, NearestMemo* memo = nullptr) const;
 
   private:
     struct Surfel {
         Eigen::Vector3d normal;
         std::vector<Eigen::Vector3d> points;
     };
+    struct Slot {
+        std::uint64_t key = 0;
+        int surfel = -1;  // -1: free
+    };
+    int Find(std::uint64_t key) const;  // the surfel of voxel `key`, or -1
+
     double voxel_m_;
     std::vector<Surfel> surfels_;
-    std::vector<std::pair<std::uint64_t, int>> index_;  // voxel key -> surfel, sorted
+    std::vector<Slot> table_;  // voxel key -> surfel, open addressing (linear probing)
 };
 
 struct SurfelIcpResult {

@@ -6,8 +6,11 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
 #include <tuple>
 
+#include "backend/surfel_icp.hpp"
 #include "core/raycaster.hpp"
 #include "sim/scene.hpp"
 #include "sim/sonar_simulator.hpp"
@@ -311,6 +314,95 @@ TEST_F(LoopConsistencyTest, RejectsACandidateThatDisagreesWithEveryNeighbour) {
     candidate.target = bad.target;
     candidate.T_target_query = bad.T_target_query;
     EXPECT_EQ(off.Inconsistency(candidate, truth_), "");
+}
+
+// The pruned 27-voxel search must find the nearest surfel point of the 27 voxels (checked
+// against visiting every point of them), and a remembered answer (SurfelMap::NearestMemo)
+// must be a fresh search's, along random walks of small and large steps.
+// Walks of 30 queries from random points of `points` moved up to `away_m` off the walls (y = +-1.5
+// m) towards the middle, each step `small_m` (and every tenth `large_m`); every answer of `map`
+// checked against visiting every surfel point of the 27 voxels, with and without the memo. Returns
+// {compared, remembered}.
+std::pair<int, int> CompareNearest(const SurfelMap& map, const std::vector<Eigen::Vector3d>& points,
+                                   double away_m, double small_m, double large_m,
+                                   std::mt19937* random) {
+    const double voxel_m = map.voxel_m();
+    std::vector<Eigen::Vector3d> kept;  // the points Nearest can return
+    for (const Eigen::Vector3d& p : points) {
+        Eigen::Vector3d q, n;
+        double d = 0.0;
+        if (map.Nearest(p, &q, &n, &d) && d == 0.0) kept.push_back(p);
+    }
+    const auto voxel = [&](const Eigen::Vector3d& p) {
+        return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / voxel_m)),
+                               static_cast<int>(std::floor(p.y() / voxel_m)),
+                               static_cast<int>(std::floor(p.z() / voxel_m)));
+    };
+    std::normal_distribution<double> move(0.0, 1.0);
+    std::uniform_int_distribution<size_t> pick(0, points.size() - 1);
+    int compared = 0, reused = 0;
+    for (int walk = 0; walk < 100; ++walk) {
+        const Eigen::Vector3d& start = points[pick(*random)];
+        Eigen::Vector3d q =
+            start + 0.02 * Eigen::Vector3d(move(*random), move(*random), move(*random));
+        q.y() -= (start.y() > 0.0 ? 1.0 : -1.0) * away_m * (walk % 10) / 9.0;
+        SurfelMap::NearestMemo memo;
+        for (int step = 0; step < 30; ++step) {
+            q += (step % 10 == 9 ? large_m : small_m) *
+                 Eigen::Vector3d(move(*random), move(*random), move(*random));
+            double best = std::numeric_limits<double>::infinity();
+            const Eigen::Vector3i v = voxel(q);
+            for (const Eigen::Vector3d& p : kept) {
+                if ((voxel(p) - v).cwiseAbs().maxCoeff() <= 1)
+                    best = std::min(best, (p - q).norm());
+            }
+            Eigen::Vector3d fresh, fresh_n, remembered, remembered_n;
+            double fresh_m = 0.0, remembered_m = 0.0;
+            const bool found = map.Nearest(q, &fresh, &fresh_n, &fresh_m);
+            EXPECT_EQ(found, std::isfinite(best)) << "walk " << walk << " step " << step;
+            const SurfelMap::NearestMemo before = memo;
+            const bool remembered_found =
+                map.Nearest(q, &remembered, &remembered_n, &remembered_m, &memo);
+            EXPECT_EQ(found, remembered_found) << "walk " << walk << " step " << step;
+            if (!found || !remembered_found) continue;
+            EXPECT_NEAR(fresh_m, best, 1e-12) << "walk " << walk << " step " << step;
+            EXPECT_EQ(fresh, remembered) << "walk " << walk << " step " << step;
+            EXPECT_EQ(fresh_n, remembered_n);
+            ++compared;
+            reused += before.surfel >= 0 && memo.from == before.from;
+        }
+    }
+    return {compared, reused};
+}
+
+// The pruned 27-voxel search must find the nearest surfel point of the 27 voxels, and a
+// remembered answer (SurfelMap::NearestMemo) must be a fresh search's: on dense walls with the
+// sub-millimetre steps of a converging match, and on a sparse map (points 0.2 m apart, so the
+// margins are centimetres) with queries up to 0.8 m off the walls, where a step that crosses a
+// voxel border within the margin changes which points are searched.
+TEST(SurfelMapTest, PrunedAndRememberedSearchesGiveTheNearestPoint) {
+    std::mt19937 random(5);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    std::vector<Eigen::Vector3d> points;  // two wavy walls: planar surfels
+    for (int i = 0; i < 60000; ++i) {
+        const double x = 4.0 * unit(random), z = 2.0 * unit(random);
+        const double y = (i % 2 == 0 ? 1.0 : -1.0) * (1.5 + 0.1 * std::sin(2.0 * x));
+        points.emplace_back(x, y, z);
+    }
+    const SurfelMap dense(points, 0.5);
+    ASSERT_GT(dense.size(), 50u);
+    const auto [compared, reused] = CompareNearest(dense, points, 0.0, 2e-4, 0.1, &random);
+    EXPECT_GT(compared, 2000);
+    EXPECT_GT(reused, compared / 2) << reused << " of " << compared << " answers remembered";
+
+    const SurfelMap sparse(points, 0.5, /*sample_m=*/0.2, /*min_points=*/3);
+    ASSERT_GT(sparse.size(), 20u);
+    const auto [sparse_compared, sparse_reused] =
+        CompareNearest(sparse, points, 0.8, 0.02, 0.1, &random);
+    EXPECT_GT(sparse_compared, 2000);
+    // Few are remembered this far from the walls, but enough that the memo's path is checked.
+    EXPECT_GT(sparse_reused, 50) << sparse_reused << " of " << sparse_compared
+                                 << " answers remembered";
 }
 
 TEST(LoopInformationTest, FollowsTheHessianIntoThePoseGraphsErrorCoordinates) {
