@@ -64,7 +64,7 @@ struct RegistrationConfig {
     // default against these off: 700 m cave 1.89 -> 0.99 % (3.97 -> 0.85 %), cavern 8.81 ->
     // 4.64 % (7.32 -> 7.16 %), container 10.02 -> 9.16 %, pier 8.92 -> 11.69 % (docs/
     // benchmarks.md, "Session 11"), at 10-20 % more iterations (odometry_bench, session 12:
-    // 109-112 against 124-131 scans/s).
+    // 125-128 scans/s).
     bool cv_converge_on_remaining = true;
     double cv_convergence_step = 3e-4;
     double cv_max_extrapolation = 10.0;

@@ -1,7 +1,7 @@
 #include "frontend/preprocess.hpp"
 
 #include <cmath>
-#include <unordered_set>
+#include <cstdint>
 
 #include "frontend/voxel_hash_map.hpp"
 
@@ -75,12 +75,26 @@ std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sen
 
 std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
                                              double voxel_m) {
-    std::unordered_set<Voxel, VoxelHash> seen;
-    seen.reserve(points.size());
+    // The voxels seen so far: an open-addressing set of packed keys (21 bits an axis, as
+    // VoxelHashMap's), power-of-two size at least twice the points; the first point of each
+    // voxel is kept, in input order.
+    constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
+    constexpr std::uint64_t kFree = ~std::uint64_t{0};
+    size_t size = 16;
+    while (size < 2 * points.size()) size *= 2;
+    std::vector<std::uint64_t> seen(size, kFree);
     std::vector<Eigen::Vector3d> kept;
     kept.reserve(points.size());
     for (const Eigen::Vector3d& p : points) {
-        if (seen.insert(ToVoxel(p, voxel_m)).second) kept.push_back(p);
+        const Voxel v = ToVoxel(p, voxel_m);
+        const std::uint64_t key = ((static_cast<std::uint64_t>(v.x()) & kMask) << 42) |
+                                  ((static_cast<std::uint64_t>(v.y()) & kMask) << 21) |
+                                  (static_cast<std::uint64_t>(v.z()) & kMask);
+        size_t slot = VoxelHash{}(v) & (size - 1);
+        while (seen[slot] != kFree && seen[slot] != key) slot = (slot + 1) & (size - 1);
+        if (seen[slot] == key) continue;
+        seen[slot] = key;
+        kept.push_back(p);
     }
     return kept;
 }

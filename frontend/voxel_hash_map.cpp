@@ -103,33 +103,40 @@ void VoxelHashMap::UpdateNormal(size_t block) {
     normals_[block] = eigen.eigenvectors().col(0).normalized().cast<float>();
 }
 
-// Compacts the blocks whose first point is within max_distance_m, then rebuilds the table
-// (only when something was removed).
+// Removes the blocks whose first point is farther than max_distance_m, each replaced by the last
+// block (the order of blocks carries no meaning: a voxel is one block), then rebuilds the table
+// (only when something was removed). Moving only the removed blocks' replacements, not every
+// block behind the first removed one, keeps this cheap: the oldest blocks, at the front, are
+// the ones that fall behind.
 void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
     const float max_distance2 = static_cast<float>(max_distance_m_ * max_distance_m_);
     const Eigen::Vector3f origin = origin_world.cast<float>();
-    size_t kept = 0;
-    const size_t n = keys_.size();
     const size_t m = static_cast<size_t>(max_points_);
-    for (size_t b = 0; b < n; ++b) {
-        if ((points_[b * m] - origin).squaredNorm() > max_distance2) continue;
-        if (kept != b) {
-            keys_[kept] = keys_[b];
-            hashes_[kept] = hashes_[b];
-            counts_[kept] = counts_[b];
-            moments_[kept] = moments_[b];
-            normals_[kept] = normals_[b];
-            for (size_t k = 0; k < m; ++k) points_[kept * m + k] = points_[b * m + k];
+    const size_t before = keys_.size();
+    size_t n = before;
+    for (size_t b = 0; b < n;) {
+        if ((points_[b * m] - origin).squaredNorm() <= max_distance2) {
+            ++b;
+            continue;
         }
-        ++kept;
+        --n;  // block b goes; the last block takes its place and is checked next
+        if (b == n) break;
+        keys_[b] = keys_[n];
+        hashes_[b] = hashes_[n];
+        counts_[b] = counts_[n];
+        moments_[b] = moments_[n];
+        normals_[b] = normals_[n];
+        std::copy(points_.begin() + static_cast<std::ptrdiff_t>(n * m),
+                  points_.begin() + static_cast<std::ptrdiff_t>((n + 1) * m),
+                  points_.begin() + static_cast<std::ptrdiff_t>(b * m));
     }
-    if (kept == n) return;
-    keys_.resize(kept);
-    hashes_.resize(kept);
-    counts_.resize(kept);
-    moments_.resize(kept);
-    normals_.resize(kept);
-    points_.resize(kept * m);
+    if (n == before) return;
+    keys_.resize(n);
+    hashes_.resize(n);
+    counts_.resize(n);
+    moments_.resize(n);
+    normals_.resize(n);
+    points_.resize(n * m);
     Rehash(table_.size());
 }
 

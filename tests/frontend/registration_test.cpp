@@ -3,9 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
+#include <set>
+#include <tuple>
 
 #include "core/raycaster.hpp"
 #include "frontend/adaptive_threshold.hpp"
@@ -235,6 +240,75 @@ TEST(VoxelHashMapTest, RememberedNearestPointIsTheFreshSearchsAnswer) {
     }
     EXPECT_GT(compared, 10000);
     EXPECT_GT(reused, compared / 4) << reused << " of " << compared << " answers remembered";
+}
+
+// Far voxels go, each replaced by the last block: afterwards the map holds exactly the voxels
+// whose first point is within max_distance_m of the origin (with their points), and every one of
+// them is still found through the rebuilt table.
+TEST(VoxelHashMapTest, RemoveFarAwayKeepsExactlyTheNearVoxels) {
+    const double voxel_m = 0.15, max_distance_m = 1.2;
+    VoxelHashMap map(voxel_m, max_distance_m, 4);
+    std::mt19937 random(3);
+    std::uniform_real_distribution<double> coordinate(-2.0, 2.0);
+    std::vector<Eigen::Vector3d> points(6000);
+    for (Eigen::Vector3d& p : points)
+        p = {coordinate(random), coordinate(random), coordinate(random)};
+    map.AddPoints(points);
+    // What must stay: per voxel the first 4 points, when the first is near the origin.
+    const Eigen::Vector3d origin(0.3, -0.2, 0.1);
+    std::map<std::tuple<int, int, int>, std::vector<Eigen::Vector3f>> voxels;
+    for (const Eigen::Vector3d& p : points) {
+        const Voxel v = ToVoxel(p, voxel_m);
+        auto& members = voxels[{v.x(), v.y(), v.z()}];
+        if (members.size() < 4) members.push_back(p.cast<float>());
+    }
+    std::vector<std::array<float, 3>> expected;
+    for (const auto& [key, members] : voxels) {
+        if ((members.front() - origin.cast<float>()).norm() > max_distance_m) continue;
+        for (const Eigen::Vector3f& p : members) expected.push_back({p.x(), p.y(), p.z()});
+    }
+    ASSERT_GT(expected.size(), 500u);
+    ASSERT_LT(expected.size(), points.size() / 2);
+    map.RemoveFarAway(origin);
+    std::vector<std::array<float, 3>> kept;
+    for (const Eigen::Vector3d& p : map.Points()) {
+        const Eigen::Vector3f f = p.cast<float>();
+        kept.push_back({f.x(), f.y(), f.z()});
+        Eigen::Vector3d closest;
+        double distance_m = 1.0;
+        ASSERT_TRUE(map.ClosestNeighbour(p, &closest, &distance_m));
+        EXPECT_EQ(distance_m, 0.0);
+    }
+    std::sort(expected.begin(), expected.end());
+    std::sort(kept.begin(), kept.end());
+    EXPECT_EQ(kept, expected);
+    // A removed voxel is not found any more.
+    for (const auto& [key, members] : voxels) {
+        if ((members.front() - origin.cast<float>()).norm() <= max_distance_m + 0.5) continue;
+        Eigen::Vector3d closest;
+        double distance_m = 0.0;
+        EXPECT_FALSE(map.ClosestNeighbour(members.front().cast<double>(), &closest, &distance_m));
+    }
+}
+
+// The first point of every voxel of voxel_m / 2, in input order, negative coordinates included.
+TEST(PreprocessTest, VoxelDownsampleKeepsTheFirstPointOfEachVoxelInOrder) {
+    std::mt19937 random(9);
+    std::uniform_real_distribution<double> coordinate(-3.0, 3.0);
+    std::vector<Eigen::Vector3d> points(20000);
+    for (Eigen::Vector3d& p : points)
+        p = {coordinate(random), coordinate(random), coordinate(random) * 0.1};
+    std::set<std::tuple<int, int, int>> seen;
+    std::vector<Eigen::Vector3d> expected;
+    for (const Eigen::Vector3d& p : points) {
+        const Voxel v = ToVoxel(p, 0.2);
+        if (seen.insert({v.x(), v.y(), v.z()}).second) expected.push_back(p);
+    }
+    ASSERT_LT(expected.size(), points.size());
+    const std::vector<Eigen::Vector3d> kept = VoxelDownsample(points, 0.2);
+    ASSERT_EQ(kept.size(), expected.size());
+    for (size_t i = 0; i < kept.size(); ++i) ASSERT_EQ(kept[i], expected[i]) << "point " << i;
+    EXPECT_TRUE(VoxelDownsample({}, 0.2).empty());
 }
 
 TEST(AdaptiveThresholdTest, ShrinksAsMotionGetsPredictable) {
