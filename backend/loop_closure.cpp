@@ -62,6 +62,28 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
     if (!(gravity_weight >= 0.0 && std::isfinite(gravity_weight))) {
         problem = "gravity_weight must be finite and not negative";
     }
+    if (!(min_time_gap_s >= 0.0 && std::isfinite(min_time_gap_s))) {
+        problem = "min_time_gap_s must be finite and not negative";
+    }
+    if (max_candidates < 1) problem = "max_candidates must be at least 1";
+    if (region_keyframes < 0) problem = "region_keyframes must not be negative";
+    if (!(min_constraint_ratio >= 0.0 && min_constraint_ratio <= 1.0)) {
+        problem = "min_constraint_ratio must be in [0, 1]";
+    }
+    if (max_iterations < 1) problem = "max_iterations must be at least 1";
+    if (!(inlier_distance_m > 0.0) || !(overlap_distance_m > 0.0)) {
+        problem = "inlier_distance_m and overlap_distance_m must be positive";
+    }
+    if (!(max_correction_m >= 0.0) || !(max_correction_ratio >= 0.0) ||
+        !(max_correction_deg > 0.0)) {
+        problem = "max_correction_m and max_correction_ratio must not be negative, " +
+                  std::string("max_correction_deg must be positive");
+    }
+    // Six correspondences at least pin the six degrees of freedom of the match.
+    if (min_points < 6) problem = "min_points must be at least 6";
+    if (!(effective_points > 0.0 && std::isfinite(effective_points))) {
+        problem = "effective_points must be positive";
+    }
     if (why != nullptr) *why = problem;
     return problem.empty();
 }

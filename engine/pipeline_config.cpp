@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/trajectory.hpp"
 
@@ -140,6 +141,76 @@ Result<YAML::Node> LoadYaml(const std::string& path, const std::string& what) {
     }
 }
 
+// Loop search and verification (backend/loop_closure.hpp):
+// `graph: {loop_closure: {search_radius_m: 8, ...}}`. gravity_aligned_keyframes is not a key:
+// the mode sets it (PipelineConfig::EffectiveGraph).
+Status ParseLoopClosure(const YAML::Node& node, const std::string& where,
+                        backend::LoopClosureConfig* loops) {
+    if (!node.IsMap()) return ParseError(where + ": key 'graph.loop_closure': expected a map");
+    using C = backend::LoopClosureConfig;
+    const std::pair<const char*, double C::*> reals[] = {
+        {"search_radius_m", &C::search_radius_m},
+        {"min_time_gap_s", &C::min_time_gap_s},
+        {"min_constraint_ratio", &C::min_constraint_ratio},
+        {"inlier_distance_m", &C::inlier_distance_m},
+        {"min_inlier_ratio", &C::min_inlier_ratio},
+        {"overlap_distance_m", &C::overlap_distance_m},
+        {"min_overlap", &C::min_overlap},
+        {"max_correction_m", &C::max_correction_m},
+        {"max_correction_ratio", &C::max_correction_ratio},
+        {"max_correction_deg", &C::max_correction_deg},
+        {"gravity_weight", &C::gravity_weight},
+        {"max_inconsistency_m", &C::max_inconsistency_m},
+        {"max_inconsistency_deg", &C::max_inconsistency_deg},
+        {"effective_points", &C::effective_points},
+    };
+    const std::pair<const char*, int C::*> integers[] = {
+        {"min_keyframe_gap", &C::min_keyframe_gap},
+        {"max_candidates", &C::max_candidates},
+        {"region_keyframes", &C::region_keyframes},
+        {"submap_window", &C::submap_window},
+        {"max_iterations", &C::max_iterations},
+        {"consistency_keyframes", &C::consistency_keyframes},
+        {"min_points", &C::min_points},
+    };
+    for (const auto& entry : node) {
+        const Result<std::string> key_name = KeyOf(entry.first, where);
+        if (!key_name.ok()) return key_name.status();
+        const std::string& key = *key_name;
+        bool known = false, ok = false;
+        if (key == "hold_lone_loops_without_gravity") {
+            known = true;
+            ok = Scalar(entry.second, &loops->hold_lone_loops_without_gravity);
+        } else if (key == "voxel_sizes_m") {
+            known = true;
+            ok = entry.second.IsSequence();
+            std::vector<double> sizes;
+            for (size_t i = 0; ok && i < entry.second.size(); ++i) {
+                double v = 0.0;
+                ok = Scalar(entry.second[i], &v) && std::isfinite(v);
+                sizes.push_back(v);
+            }
+            if (ok) loops->voxel_sizes_m = sizes;
+        }
+        for (const auto& [name, field] : reals) {
+            if (key != name) continue;
+            known = true;
+            ok = Scalar(entry.second, &(loops->*field)) && std::isfinite(loops->*field);
+        }
+        for (const auto& [name, field] : integers) {
+            if (key != name) continue;
+            known = true;
+            ok = Scalar(entry.second, &(loops->*field));
+        }
+        if (!known) return ParseError(where + ": unknown key 'graph.loop_closure." + key + "'");
+        if (!ok) {
+            return ParseError(where + ": line " + std::to_string(entry.second.Mark().line + 1) +
+                              ": key 'graph.loop_closure." + key + "': bad value");
+        }
+    }
+    return Status::Ok();
+}
+
 // The pose graph's weights (engine/loop_graph.hpp): `graph: {odometry_sigma_m: 0.02, ...}`.
 Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphConfig* graph) {
     if (!node.IsMap()) return ParseError(where + ": key 'graph': expected a map");
@@ -163,6 +234,9 @@ Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphCon
         if (key == "loop_information_from_icp") {
             known = true;
             ok = Scalar(entry.second, &graph->loop_information_from_icp);
+        } else if (key == "loop_closure") {
+            SONARMAP_RETURN_IF_ERROR(ParseLoopClosure(entry.second, where, &graph->loops));
+            continue;
         }
         for (const auto& [name, field] : keys) {
             if (key != name) continue;

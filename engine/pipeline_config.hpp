@@ -80,7 +80,12 @@ const char* MapModeName(MapMode mode);
 //   graph: {odometry_sigma_m: 0.02, odometry_sigma_per_m: 0.01, odometry_sigma_deg: 0.2,
 //           odometry_sigma_deg_per_m: 0.1, odometry_sigma_m_per_unaided: 0,
 //           odometry_sigma_deg_per_unaided: 0, loop_information_from_icp: true,
-//           loop_sigma_m: 0.05, loop_sigma_deg: 3.0, depth_sigma_m: 0.03}
+//           loop_sigma_m: 0.05, loop_sigma_deg: 3.0, depth_sigma_m: 0.03,
+//           loop_closure: {...}}
+//     loop_closure holds backend::LoopClosureConfig's fields by their names (defaults and
+//     meaning there), e.g. {search_radius_m: 8, min_keyframe_gap: 30, min_time_gap_s: 60,
+//     submap_window: 10, voxel_sizes_m: [0.5, 0.25], min_inlier_ratio: 0.6,
+//     hold_lone_loops_without_gravity: true}; not gravity_aligned_keyframes, which the mode sets.
 // A missing file is NotFound; malformed YAML, unknown keys and bad values are ParseError or
 // InvalidArgument naming the file and the key.
 [[nodiscard]] Result<PipelineConfig> LoadPipelineConfig(const std::string& path);

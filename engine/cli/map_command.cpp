@@ -168,7 +168,8 @@ void AddMapCommand(CLI::App& app, CommandList* commands) {
         ->capture_default_str();
     sub->add_option("--config", args->config_file, "Odometry configuration (YAML)");
     sub->add_option("--graph-config", args->graph_config_file,
-                    "Pose graph weights (YAML: odometry_sigma_m, loop_sigma_deg, ...)");
+                    "Pose graph weights and loop closure (YAML: odometry_sigma_m, loop_sigma_deg, "
+                    "..., loop_closure: {search_radius_m, submap_window, ...})");
     sub->add_option("--voxel-m", args->voxel_m, "Voxel size in metres (0.02 .. 0.5)")
         ->capture_default_str();
     sub->add_flag("--no-loops", args->no_loops, "Odometry and graph without loop closure");

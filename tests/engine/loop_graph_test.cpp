@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "engine/odometry_run.hpp"
 #include "engine/pipeline_config.hpp"
@@ -114,6 +116,91 @@ TEST(LoopGraphUnaidedTest, AnEdgeAcrossUnaidedScansTakesTheCorrection) {
     EXPECT_NEAR(SecondKeyframeZ(0, 0.03), -0.3, 0.01);  // no unaided scan: shared out
     EXPECT_NEAR(SecondKeyframeZ(10, 0.0), -0.3, 0.01);  // the default: not loosened
     EXPECT_LT(SecondKeyframeZ(10, 0.03), -0.48);        // 0.33 m: the depth wins there
+}
+
+// The loop closure's settings (backend::LoopClosureConfig) under `loop_closure:`, in a graph
+// config and in a pipeline config's `graph:` section: every key read, bad ones named.
+TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("sonarmap_loop_config_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const auto write = [&](const std::string& name, const std::string& text) {
+        std::ofstream((dir / name).string()) << text;
+        return (dir / name).string();
+    };
+    const auto good = LoadGraphConfig(write("good.yaml",
+                                            "loop_sigma_m: 0.1\n"
+                                            "loop_closure:\n"
+                                            "  search_radius_m: 5.5\n"
+                                            "  min_keyframe_gap: 12\n"
+                                            "  min_time_gap_s: 30\n"
+                                            "  submap_window: 4\n"
+                                            "  voxel_sizes_m: [0.4, 0.2, 0.1]\n"
+                                            "  min_inlier_ratio: 0.7\n"
+                                            "  hold_lone_loops_without_gravity: false\n"
+                                            "  min_points: 100\n"
+                                            "  effective_points: 20\n"));
+    ASSERT_TRUE(good.ok()) << good.status().ToString();
+    const backend::LoopClosureConfig& loops = good->loops;
+    EXPECT_DOUBLE_EQ(good->loop_sigma_m, 0.1);
+    EXPECT_DOUBLE_EQ(loops.search_radius_m, 5.5);
+    EXPECT_EQ(loops.min_keyframe_gap, 12);
+    EXPECT_DOUBLE_EQ(loops.min_time_gap_s, 30.0);
+    EXPECT_EQ(loops.submap_window, 4);
+    EXPECT_EQ(loops.voxel_sizes_m, (std::vector<double>{0.4, 0.2, 0.1}));
+    EXPECT_DOUBLE_EQ(loops.min_inlier_ratio, 0.7);
+    EXPECT_FALSE(loops.hold_lone_loops_without_gravity);
+    EXPECT_EQ(loops.min_points, 100);
+    EXPECT_DOUBLE_EQ(loops.effective_points, 20.0);
+    const backend::LoopClosureConfig defaults;
+    EXPECT_DOUBLE_EQ(loops.min_overlap, defaults.min_overlap);  // keys not given keep theirs
+    EXPECT_EQ(loops.max_candidates, defaults.max_candidates);
+
+    // In a pipeline config, under graph:; the mode still decides gravity_aligned_keyframes.
+    const auto pipeline = LoadPipelineConfig(
+        write("pipeline.yaml", "mode: fusion\ngraph:\n  loop_closure: {submap_window: 5}\n"));
+    ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
+    EXPECT_EQ(pipeline->EffectiveGraph().loops.submap_window, 5);
+    EXPECT_TRUE(pipeline->EffectiveGraph().loops.gravity_aligned_keyframes);
+
+    const auto message = [](const auto& result) { return result.status().message(); };
+    const auto expect_error = [&](const std::string& name, const std::string& text,
+                                  const std::string& says) {
+        const auto loaded = LoadGraphConfig(write(name, text));
+        ASSERT_FALSE(loaded.ok()) << name;
+        EXPECT_NE(message(loaded).find(name), std::string::npos) << message(loaded);
+        EXPECT_NE(message(loaded).find(says), std::string::npos) << message(loaded);
+    };
+    expect_error("unknown.yaml", "loop_closure: {radius_m: 3}\n",
+                 "unknown key 'graph.loop_closure.radius_m'");
+    expect_error("word.yaml", "loop_closure:\n  submap_window: ten\n",
+                 "line 2: key 'graph.loop_closure.submap_window': bad value");
+    expect_error("nan.yaml", "loop_closure: {min_overlap: .nan}\n",
+                 "'graph.loop_closure.min_overlap': bad value");
+    expect_error("nan_size.yaml", "loop_closure: {voxel_sizes_m: [0.5, .nan]}\n",
+                 "'graph.loop_closure.voxel_sizes_m': bad value");
+    expect_error("scalar_sizes.yaml", "loop_closure: {voxel_sizes_m: 0.5}\n",
+                 "'graph.loop_closure.voxel_sizes_m': bad value");
+    expect_error("empty_sizes.yaml", "loop_closure: {voxel_sizes_m: []}\n",
+                 "voxel_sizes_m needs at least one size");
+    expect_error("section.yaml", "loop_closure: 3\n", "'graph.loop_closure': expected a map");
+    expect_error("zero_iterations.yaml", "loop_closure: {max_iterations: 0}\n",
+                 "max_iterations must be at least 1");
+    expect_error("no_candidates.yaml", "loop_closure: {max_candidates: 0}\n",
+                 "max_candidates must be at least 1");
+    expect_error("few_points.yaml", "loop_closure: {min_points: 2}\n",
+                 "min_points must be at least 6");
+    expect_error("inlier.yaml", "loop_closure: {inlier_distance_m: 0}\n",
+                 "inlier_distance_m and overlap_distance_m must be positive");
+    expect_error("correction.yaml", "loop_closure: {max_correction_deg: -1}\n",
+                 "max_correction_deg must be positive");
+    expect_error("ratio.yaml", "loop_closure: {min_constraint_ratio: 2}\n",
+                 "min_constraint_ratio must be in [0, 1]");
+    expect_error("time.yaml", "loop_closure: {min_time_gap_s: -5}\n",
+                 "min_time_gap_s must be finite and not negative");
+    expect_error("window.yaml", "loop_closure: {submap_window: 30}\n",
+                 "min_keyframe_gap must exceed submap_window");
+    fs::remove_all(dir);
 }
 
 TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
