@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/trajectory.hpp"
+#include "engine/config_json.hpp"
 
 namespace sonarmap::engine {
 
@@ -141,38 +142,51 @@ Result<YAML::Node> LoadYaml(const std::string& path, const std::string& what) {
     }
 }
 
+// The keys of a graph config (ParseGraph, GraphConfigJson): the numbers, by field.
+using LoopConfig = backend::LoopClosureConfig;
+const std::pair<const char*, double LoopGraphConfig::*> kGraphReals[] = {
+    {"odometry_sigma_m", &LoopGraphConfig::odometry_sigma_m},
+    {"odometry_sigma_per_m", &LoopGraphConfig::odometry_sigma_per_m},
+    {"odometry_sigma_deg", &LoopGraphConfig::odometry_sigma_deg},
+    {"odometry_sigma_deg_per_m", &LoopGraphConfig::odometry_sigma_deg_per_m},
+    {"odometry_sigma_m_per_unaided", &LoopGraphConfig::odometry_sigma_m_per_unaided},
+    {"odometry_sigma_deg_per_unaided", &LoopGraphConfig::odometry_sigma_deg_per_unaided},
+    {"loop_sigma_m", &LoopGraphConfig::loop_sigma_m},
+    {"loop_sigma_deg", &LoopGraphConfig::loop_sigma_deg},
+    {"depth_sigma_m", &LoopGraphConfig::depth_sigma_m},
+};
+const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
+    {"search_radius_m", &LoopConfig::search_radius_m},
+    {"min_time_gap_s", &LoopConfig::min_time_gap_s},
+    {"min_constraint_ratio", &LoopConfig::min_constraint_ratio},
+    {"inlier_distance_m", &LoopConfig::inlier_distance_m},
+    {"min_inlier_ratio", &LoopConfig::min_inlier_ratio},
+    {"overlap_distance_m", &LoopConfig::overlap_distance_m},
+    {"min_overlap", &LoopConfig::min_overlap},
+    {"max_correction_m", &LoopConfig::max_correction_m},
+    {"max_correction_ratio", &LoopConfig::max_correction_ratio},
+    {"max_correction_deg", &LoopConfig::max_correction_deg},
+    {"gravity_weight", &LoopConfig::gravity_weight},
+    {"max_inconsistency_m", &LoopConfig::max_inconsistency_m},
+    {"max_inconsistency_deg", &LoopConfig::max_inconsistency_deg},
+    {"effective_points", &LoopConfig::effective_points},
+};
+const std::pair<const char*, int LoopConfig::*> kLoopIntegers[] = {
+    {"min_keyframe_gap", &LoopConfig::min_keyframe_gap},
+    {"max_candidates", &LoopConfig::max_candidates},
+    {"region_keyframes", &LoopConfig::region_keyframes},
+    {"submap_window", &LoopConfig::submap_window},
+    {"max_iterations", &LoopConfig::max_iterations},
+    {"consistency_keyframes", &LoopConfig::consistency_keyframes},
+    {"min_points", &LoopConfig::min_points},
+};
+
 // Loop search and verification (backend/loop_closure.hpp):
 // `graph: {loop_closure: {search_radius_m: 8, ...}}`. gravity_aligned_keyframes is not a key:
 // the mode sets it (PipelineConfig::EffectiveGraph).
 Status ParseLoopClosure(const YAML::Node& node, const std::string& where,
                         backend::LoopClosureConfig* loops) {
     if (!node.IsMap()) return ParseError(where + ": key 'graph.loop_closure': expected a map");
-    using C = backend::LoopClosureConfig;
-    const std::pair<const char*, double C::*> reals[] = {
-        {"search_radius_m", &C::search_radius_m},
-        {"min_time_gap_s", &C::min_time_gap_s},
-        {"min_constraint_ratio", &C::min_constraint_ratio},
-        {"inlier_distance_m", &C::inlier_distance_m},
-        {"min_inlier_ratio", &C::min_inlier_ratio},
-        {"overlap_distance_m", &C::overlap_distance_m},
-        {"min_overlap", &C::min_overlap},
-        {"max_correction_m", &C::max_correction_m},
-        {"max_correction_ratio", &C::max_correction_ratio},
-        {"max_correction_deg", &C::max_correction_deg},
-        {"gravity_weight", &C::gravity_weight},
-        {"max_inconsistency_m", &C::max_inconsistency_m},
-        {"max_inconsistency_deg", &C::max_inconsistency_deg},
-        {"effective_points", &C::effective_points},
-    };
-    const std::pair<const char*, int C::*> integers[] = {
-        {"min_keyframe_gap", &C::min_keyframe_gap},
-        {"max_candidates", &C::max_candidates},
-        {"region_keyframes", &C::region_keyframes},
-        {"submap_window", &C::submap_window},
-        {"max_iterations", &C::max_iterations},
-        {"consistency_keyframes", &C::consistency_keyframes},
-        {"min_points", &C::min_points},
-    };
     for (const auto& entry : node) {
         const Result<std::string> key_name = KeyOf(entry.first, where);
         if (!key_name.ok()) return key_name.status();
@@ -192,12 +206,12 @@ Status ParseLoopClosure(const YAML::Node& node, const std::string& where,
             }
             if (ok) loops->voxel_sizes_m = sizes;
         }
-        for (const auto& [name, field] : reals) {
+        for (const auto& [name, field] : kLoopReals) {
             if (key != name) continue;
             known = true;
             ok = Scalar(entry.second, &(loops->*field)) && std::isfinite(loops->*field);
         }
-        for (const auto& [name, field] : integers) {
+        for (const auto& [name, field] : kLoopIntegers) {
             if (key != name) continue;
             known = true;
             ok = Scalar(entry.second, &(loops->*field));
@@ -214,17 +228,6 @@ Status ParseLoopClosure(const YAML::Node& node, const std::string& where,
 // The pose graph's weights (engine/loop_graph.hpp): `graph: {odometry_sigma_m: 0.02, ...}`.
 Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphConfig* graph) {
     if (!node.IsMap()) return ParseError(where + ": key 'graph': expected a map");
-    const std::pair<const char*, double LoopGraphConfig::*> keys[] = {
-        {"odometry_sigma_m", &LoopGraphConfig::odometry_sigma_m},
-        {"odometry_sigma_per_m", &LoopGraphConfig::odometry_sigma_per_m},
-        {"odometry_sigma_deg", &LoopGraphConfig::odometry_sigma_deg},
-        {"odometry_sigma_deg_per_m", &LoopGraphConfig::odometry_sigma_deg_per_m},
-        {"odometry_sigma_m_per_unaided", &LoopGraphConfig::odometry_sigma_m_per_unaided},
-        {"odometry_sigma_deg_per_unaided", &LoopGraphConfig::odometry_sigma_deg_per_unaided},
-        {"loop_sigma_m", &LoopGraphConfig::loop_sigma_m},
-        {"loop_sigma_deg", &LoopGraphConfig::loop_sigma_deg},
-        {"depth_sigma_m", &LoopGraphConfig::depth_sigma_m},
-    };
     for (const auto& entry : node) {
         const Result<std::string> key_name = KeyOf(entry.first, where);
         if (!key_name.ok()) return key_name.status();
@@ -238,7 +241,7 @@ Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphCon
             SONARMAP_RETURN_IF_ERROR(ParseLoopClosure(entry.second, where, &graph->loops));
             continue;
         }
-        for (const auto& [name, field] : keys) {
+        for (const auto& [name, field] : kGraphReals) {
             if (key != name) continue;
             known = true;
             ok = Scalar(entry.second, &(graph->*field)) && std::isfinite(graph->*field);
@@ -250,6 +253,18 @@ Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphCon
 }
 
 }  // namespace
+
+nlohmann::json GraphConfigJson(const LoopGraphConfig& graph) {
+    nlohmann::json j;
+    for (const auto& [name, field] : kGraphReals) j[name] = graph.*field;
+    j["loop_information_from_icp"] = graph.loop_information_from_icp;
+    nlohmann::json& loops = j["loop_closure"];
+    for (const auto& [name, field] : kLoopReals) loops[name] = graph.loops.*field;
+    for (const auto& [name, field] : kLoopIntegers) loops[name] = graph.loops.*field;
+    loops["voxel_sizes_m"] = graph.loops.voxel_sizes_m;
+    loops["hold_lone_loops_without_gravity"] = graph.loops.hold_lone_loops_without_gravity;
+    return j;
+}
 
 Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
     const Result<YAML::Node> loaded = LoadYaml(path, "the pipeline config");

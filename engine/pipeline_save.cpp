@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "engine/config_json.hpp"
 #include "engine/georef.hpp"
 #include "engine/metrics_json.hpp"
 #include "engine/outputs.hpp"
@@ -31,6 +32,12 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
     report["mode"] = MapModeName(config.mode);
     report["depth"] = config.depth ? "on" : "off";
     report["finished"] = finished();
+    // The settings that are not the command's defaults' alone; "graph" loads back with
+    // --graph-config (engine/config_json.hpp).
+    report["config"] = {{"loops", config.loops},
+                        {"volume", config.volume},
+                        {"voxel_size_m", config.volume_config.voxel_size_m},
+                        {"graph", GraphConfigJson(config.graph)}};
     if (options.origin != nullptr) report["origin"] = GeoOriginJson(*options.origin);
     if (volume() != nullptr) {
         const TriangleMesh mesh = ExtractMesh();

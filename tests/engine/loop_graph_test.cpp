@@ -5,9 +5,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "engine/config_json.hpp"
 #include "engine/odometry_run.hpp"
 #include "engine/pipeline_config.hpp"
 #include "engine/trajectory_metrics.hpp"
@@ -200,6 +202,46 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
                  "min_time_gap_s must be finite and not negative");
     expect_error("window.yaml", "loop_closure: {submap_window: 30}\n",
                  "min_keyframe_gap must exceed submap_window");
+    fs::remove_all(dir);
+}
+
+// report.json's "config.graph" (GraphConfigJson) is a graph config: each key, changed on its
+// own, loads back (LoadGraphConfig) to the changed value, and nothing else moves.
+TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("sonarmap_config_json_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const nlohmann::json defaults = GraphConfigJson(LoopGraphConfig{});
+    // A valid value other than the default: numbers moved, booleans flipped.
+    const auto changed = [](const nlohmann::json& v) -> nlohmann::json {
+        if (v.is_boolean()) return !v.get<bool>();
+        if (v.is_number_integer()) return v.get<int>() + 1;
+        if (v.is_array()) {
+            nlohmann::json out = nlohmann::json::array();
+            for (const auto& x : v) out.push_back(0.9 * x.get<double>());
+            return out;
+        }
+        const double x = v.get<double>();
+        return x > 0.0 ? 0.9 * x : 0.1;
+    };
+    std::vector<std::pair<std::string, std::string>> keys;  // (section, key)
+    for (const auto& [key, value] : defaults.items()) {
+        if (key != "loop_closure") keys.emplace_back("", key);
+    }
+    for (const auto& [key, value] : defaults["loop_closure"].items()) {
+        keys.emplace_back("loop_closure", key);
+    }
+    EXPECT_EQ(keys.size(), 10u + 23u) << "every graph and loop closure setting is reported";
+    for (const auto& [section, key] : keys) {
+        nlohmann::json edited = defaults;
+        nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
+        slot = changed(slot);
+        const std::string file = (dir / (key + ".json")).string();
+        std::ofstream(file) << edited.dump();
+        const Result<LoopGraphConfig> loaded = LoadGraphConfig(file);
+        ASSERT_TRUE(loaded.ok()) << key << ": " << loaded.status().ToString();
+        EXPECT_EQ(GraphConfigJson(*loaded), edited) << key;
+    }
     fs::remove_all(dir);
 }
 

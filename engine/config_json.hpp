@@ -1,0 +1,16 @@
+// A run's settings as report.json records them, in the keys the config files take, so that a
+// run can be repeated from its report: report.json's "config" -> "graph" is a graph config
+// (`sonarmap map --graph-config`; JSON is YAML) that loads back to the same settings.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "engine/loop_graph.hpp"
+
+namespace sonarmap::engine {
+
+// Every key LoadGraphConfig reads, `loop_closure` included, at `graph`'s values. The switches
+// the command line sets (loops, depth factors, gravity-aligned keyframes) are not among them.
+nlohmann::json GraphConfigJson(const LoopGraphConfig& graph);
+
+}  // namespace sonarmap::engine
