@@ -37,7 +37,17 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
     return s;
 }
 
-size_t Hash(std::uint64_t key) { return static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> 20); }
+// MurmurHash3's finaliser: every bit of the key reaches the low bits that pick the slot. (A
+// multiply and shift kept only z and the low bits of y there: voxels along x, a tunnel's axis in
+// the submap's frame, shared a slot and the probes ran along the whole tunnel.)
+size_t Hash(std::uint64_t key) {
+    key ^= key >> 33;
+    key *= 0xff51afd7ed558ccdull;
+    key ^= key >> 33;
+    key *= 0xc4ceb9fe1a85ec53ull;
+    key ^= key >> 33;
+    return static_cast<size_t>(key);
+}
 
 // Eq. (2)'s sums over a range of source points.
 struct PlaneSums {
@@ -94,6 +104,16 @@ SurfelMap::SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m,
         while (table_[slot].surfel >= 0) slot = (slot + 1) & (size - 1);
         table_[slot] = Slot{keys[i], static_cast<int>(i)};
     }
+}
+
+size_t SurfelMap::LongestProbe() const {
+    const size_t mask = table_.size() - 1;
+    size_t longest = 0;
+    for (size_t slot = 0; slot < table_.size(); ++slot) {
+        if (table_[slot].surfel < 0) continue;
+        longest = std::max(longest, ((slot - Hash(table_[slot].key)) & mask) + 1);
+    }
+    return longest;
 }
 
 int SurfelMap::Find(std::uint64_t key) const {

@@ -45,6 +45,8 @@ class SurfelMap {
     };
 
     size_t size() const { return surfels_.size(); }
+    // The most slots a lookup of a held voxel visits (1: at its hash's slot): the index's health.
+    size_t LongestProbe() const;
     double voxel_m() const { return voxel_m_; }
     // The submap point nearest `p` among the 27 voxels around it, with its voxel's normal;
     // `memo` (optional) is used and updated.

@@ -405,6 +405,29 @@ TEST(SurfelMapTest, PrunedAndRememberedSearchesGiveTheNearestPoint) {
                                  << " answers remembered";
 }
 
+// A submap is a tunnel along its keyframe's x: thousands of voxels that differ in x alone.
+// Its index must spread them (a hash that dropped x put each such column in one slot, and
+// every lookup probed along the tunnel: 42 % of a loop verification's time).
+TEST(SurfelMapTest, ATunnelAlongXSpreadsOverTheIndex) {
+    std::vector<Eigen::Vector3d> points;  // a tube of radius 2 m, 40 m along x
+    for (double x = 0.0; x < 40.0; x += 0.05) {
+        for (int k = 0; k < 250; ++k) {
+            const double a = 2.0 * M_PI * k / 250.0;
+            points.emplace_back(x, 2.0 * std::cos(a), 2.0 * std::sin(a));
+        }
+    }
+    const SurfelMap map(points, 0.25);
+    ASSERT_GT(map.size(), 5000u);
+    // Linear probing at a load of at most one half: a few slots, not a tunnel's length.
+    EXPECT_LT(map.LongestProbe(), 40u) << map.size() << " surfels";
+    // Lookups still find what is there (a point on the wall: at distance ~0).
+    Eigen::Vector3d point, normal;
+    double distance = 0.0;
+    ASSERT_TRUE(map.Nearest({20.01, 0.0, 2.0}, &point, &normal, &distance));
+    EXPECT_LT(distance, 0.05);
+    EXPECT_FALSE(map.Nearest({20.0, 0.0, 0.0}, &point, &normal, &distance));  // the axis: empty
+}
+
 TEST(LoopInformationTest, FollowsTheHessianIntoThePoseGraphsErrorCoordinates) {
     // A Hessian that knows y, z and all rotations but nothing along x (a tunnel's axis).
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
