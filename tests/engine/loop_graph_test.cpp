@@ -120,15 +120,32 @@ TEST(LoopGraphUnaidedTest, AnEdgeAcrossUnaidedScansTakesTheCorrection) {
     EXPECT_LT(SecondKeyframeZ(10, 0.03), -0.48);        // 0.33 m: the depth wins there
 }
 
+// A folder of config files for one test, removed at its end.
+class ConfigFiles {
+  public:
+    explicit ConfigFiles(const std::string& test)
+        : dir_(fs::temp_directory_path() /
+               ("sonarmap_" + test + "_" + std::to_string(::getpid()))) {
+        fs::create_directories(dir_);
+    }
+    ~ConfigFiles() { fs::remove_all(dir_); }
+    std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+    // Writes `text` into the file `name` and returns its path.
+    std::string Write(const std::string& name, const std::string& text) const {
+        std::ofstream(Path(name)) << text;
+        return Path(name);
+    }
+
+  private:
+    fs::path dir_;
+};
+
 // The loop closure's settings (backend::LoopClosureConfig) under `loop_closure:`, in a graph
 // config and in a pipeline config's `graph:` section: every key read, bad ones named.
 TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
-    const fs::path dir =
-        fs::temp_directory_path() / ("sonarmap_loop_config_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
+    const ConfigFiles files("loop_config_test");
     const auto write = [&](const std::string& name, const std::string& text) {
-        std::ofstream((dir / name).string()) << text;
-        return (dir / name).string();
+        return files.Write(name, text);
     };
     const auto good = LoadGraphConfig(write("good.yaml",
                                             "loop_sigma_m: 0.1\n"
@@ -202,15 +219,12 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
                  "min_time_gap_s must be finite and not negative");
     expect_error("window.yaml", "loop_closure: {submap_window: 30}\n",
                  "min_keyframe_gap must exceed submap_window");
-    fs::remove_all(dir);
 }
 
 // report.json's "config.graph" (GraphConfigJson) is a graph config: each key, changed on its
 // own, loads back (LoadGraphConfig) to the changed value, and nothing else moves.
 TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
-    const fs::path dir =
-        fs::temp_directory_path() / ("sonarmap_config_json_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
+    const ConfigFiles files("config_json_test");
     const nlohmann::json defaults = GraphConfigJson(LoopGraphConfig{});
     // A valid value other than the default: numbers moved, booleans flipped.
     const auto changed = [](const nlohmann::json& v) -> nlohmann::json {
@@ -236,22 +250,17 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
         slot = changed(slot);
-        const std::string file = (dir / (key + ".json")).string();
-        std::ofstream(file) << edited.dump();
+        const std::string file = files.Write(key + ".json", edited.dump());
         const Result<LoopGraphConfig> loaded = LoadGraphConfig(file);
         ASSERT_TRUE(loaded.ok()) << key << ": " << loaded.status().ToString();
         EXPECT_EQ(GraphConfigJson(*loaded), edited) << key;
     }
-    fs::remove_all(dir);
 }
 
 TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
-    const fs::path dir =
-        fs::temp_directory_path() / ("sonarmap_graph_config_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
+    const ConfigFiles files("graph_config_test");
     const auto write = [&](const std::string& name, const std::string& text) {
-        std::ofstream((dir / name).string()) << text;
-        return (dir / name).string();
+        return files.Write(name, text);
     };
     const auto good = LoadGraphConfig(write("good.yaml",
                                             "odometry_sigma_m: 0.01\n"
@@ -283,8 +292,7 @@ TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
         LoadGraphConfig(write("negative.yaml", "odometry_sigma_m_per_unaided: -0.1\n"));
     ASSERT_FALSE(negative.ok());
     EXPECT_NE(message(negative).find("per unaided scan"), std::string::npos) << message(negative);
-    EXPECT_EQ(LoadGraphConfig((dir / "missing.yaml").string()).status().code(),
-              ErrorCode::kNotFound);
+    EXPECT_EQ(LoadGraphConfig(files.Path("missing.yaml")).status().code(), ErrorCode::kNotFound);
     const auto complex = LoadGraphConfig(write("complex.yaml", "{[1, 2]: 3}\n"));
     ASSERT_FALSE(complex.ok());
     EXPECT_NE(message(complex).find("complex.yaml: line 1: a key must be a plain name"),
@@ -301,7 +309,6 @@ TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
     const auto section = LoadPipelineConfig(write("section.yaml", "graph: 3\n"));
     ASSERT_FALSE(section.ok());
     EXPECT_NE(message(section).find("'graph': expected a map"), std::string::npos);
-    fs::remove_all(dir);
 }
 
 }  // namespace
