@@ -32,7 +32,7 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
     report["mode"] = MapModeName(config.mode);
     report["depth"] = config.depth ? "on" : "off";
     report["finished"] = finished();
-    // The settings that are not the command's defaults' alone; "graph" loads back with
+    // The run's settings beside the mode and depth above; "graph" loads back with
     // --graph-config (engine/config_json.hpp).
     report["config"] = {{"loops", config.loops},
                         {"volume", config.volume},

@@ -144,21 +144,18 @@ class ConfigFiles {
 // config and in a pipeline config's `graph:` section: every key read, bad ones named.
 TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
     const ConfigFiles files("loop_config_test");
-    const auto write = [&](const std::string& name, const std::string& text) {
-        return files.Write(name, text);
-    };
-    const auto good = LoadGraphConfig(write("good.yaml",
-                                            "loop_sigma_m: 0.1\n"
-                                            "loop_closure:\n"
-                                            "  search_radius_m: 5.5\n"
-                                            "  min_keyframe_gap: 12\n"
-                                            "  min_time_gap_s: 30\n"
-                                            "  submap_window: 4\n"
-                                            "  voxel_sizes_m: [0.4, 0.2, 0.1]\n"
-                                            "  min_inlier_ratio: 0.7\n"
-                                            "  hold_lone_loops_without_gravity: false\n"
-                                            "  min_points: 100\n"
-                                            "  effective_points: 20\n"));
+    const auto good = LoadGraphConfig(files.Write("good.yaml",
+                                                  "loop_sigma_m: 0.1\n"
+                                                  "loop_closure:\n"
+                                                  "  search_radius_m: 5.5\n"
+                                                  "  min_keyframe_gap: 12\n"
+                                                  "  min_time_gap_s: 30\n"
+                                                  "  submap_window: 4\n"
+                                                  "  voxel_sizes_m: [0.4, 0.2, 0.1]\n"
+                                                  "  min_inlier_ratio: 0.7\n"
+                                                  "  hold_lone_loops_without_gravity: false\n"
+                                                  "  min_points: 100\n"
+                                                  "  effective_points: 20\n"));
     ASSERT_TRUE(good.ok()) << good.status().ToString();
     const backend::LoopClosureConfig& loops = good->loops;
     EXPECT_DOUBLE_EQ(good->loop_sigma_m, 0.1);
@@ -177,7 +174,7 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
 
     // In a pipeline config, under graph:; the mode still decides gravity_aligned_keyframes.
     const auto pipeline = LoadPipelineConfig(
-        write("pipeline.yaml", "mode: fusion\ngraph:\n  loop_closure: {submap_window: 5}\n"));
+        files.Write("pipeline.yaml", "mode: fusion\ngraph:\n  loop_closure: {submap_window: 5}\n"));
     ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
     EXPECT_EQ(pipeline->EffectiveGraph().loops.submap_window, 5);
     EXPECT_TRUE(pipeline->EffectiveGraph().loops.gravity_aligned_keyframes);
@@ -185,7 +182,7 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
     const auto message = [](const auto& result) { return result.status().message(); };
     const auto expect_error = [&](const std::string& name, const std::string& text,
                                   const std::string& says) {
-        const auto loaded = LoadGraphConfig(write(name, text));
+        const auto loaded = LoadGraphConfig(files.Write(name, text));
         ASSERT_FALSE(loaded.ok()) << name;
         EXPECT_NE(message(loaded).find(name), std::string::npos) << message(loaded);
         EXPECT_NE(message(loaded).find(says), std::string::npos) << message(loaded);
@@ -259,13 +256,10 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
 
 TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
     const ConfigFiles files("graph_config_test");
-    const auto write = [&](const std::string& name, const std::string& text) {
-        return files.Write(name, text);
-    };
-    const auto good = LoadGraphConfig(write("good.yaml",
-                                            "odometry_sigma_m: 0.01\n"
-                                            "odometry_sigma_deg_per_unaided: 0.2\n"
-                                            "loop_information_from_icp: false\n"));
+    const auto good = LoadGraphConfig(files.Write("good.yaml",
+                                                  "odometry_sigma_m: 0.01\n"
+                                                  "odometry_sigma_deg_per_unaided: 0.2\n"
+                                                  "loop_information_from_icp: false\n"));
     ASSERT_TRUE(good.ok()) << good.status().ToString();
     EXPECT_DOUBLE_EQ(good->odometry_sigma_m, 0.01);
     EXPECT_DOUBLE_EQ(good->odometry_sigma_deg_per_unaided, 0.2);
@@ -274,39 +268,39 @@ TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
 
     // The same keys as the `graph:` section of a pipeline config.
     const auto pipeline =
-        LoadPipelineConfig(write("pipeline.yaml", "graph:\n  loop_sigma_m: 0.2\n"));
+        LoadPipelineConfig(files.Write("pipeline.yaml", "graph:\n  loop_sigma_m: 0.2\n"));
     ASSERT_TRUE(pipeline.ok()) << pipeline.status().ToString();
     EXPECT_DOUBLE_EQ(pipeline->graph.loop_sigma_m, 0.2);
 
     const auto message = [](const auto& result) { return result.status().message(); };
-    const auto unknown = LoadGraphConfig(write("unknown.yaml", "odometry_sigma: 0.01\n"));
+    const auto unknown = LoadGraphConfig(files.Write("unknown.yaml", "odometry_sigma: 0.01\n"));
     ASSERT_FALSE(unknown.ok());
     EXPECT_NE(message(unknown).find("unknown.yaml"), std::string::npos) << message(unknown);
     EXPECT_NE(message(unknown).find("'graph.odometry_sigma'"), std::string::npos);
-    const auto text = LoadGraphConfig(write("text.yaml", "loop_sigma_deg: wide\n"));
+    const auto text = LoadGraphConfig(files.Write("text.yaml", "loop_sigma_deg: wide\n"));
     ASSERT_FALSE(text.ok());
     EXPECT_NE(message(text).find("'graph.loop_sigma_deg': bad value"), std::string::npos);
-    const auto nan = LoadGraphConfig(write("nan.yaml", "depth_sigma_m: .nan\n"));
+    const auto nan = LoadGraphConfig(files.Write("nan.yaml", "depth_sigma_m: .nan\n"));
     EXPECT_FALSE(nan.ok());
     const auto negative =
-        LoadGraphConfig(write("negative.yaml", "odometry_sigma_m_per_unaided: -0.1\n"));
+        LoadGraphConfig(files.Write("negative.yaml", "odometry_sigma_m_per_unaided: -0.1\n"));
     ASSERT_FALSE(negative.ok());
     EXPECT_NE(message(negative).find("per unaided scan"), std::string::npos) << message(negative);
     EXPECT_EQ(LoadGraphConfig(files.Path("missing.yaml")).status().code(), ErrorCode::kNotFound);
-    const auto complex = LoadGraphConfig(write("complex.yaml", "{[1, 2]: 3}\n"));
+    const auto complex = LoadGraphConfig(files.Write("complex.yaml", "{[1, 2]: 3}\n"));
     ASSERT_FALSE(complex.ok());
     EXPECT_NE(message(complex).find("complex.yaml: line 1: a key must be a plain name"),
               std::string::npos)
         << message(complex);
-    const auto nested = LoadPipelineConfig(write("nested.yaml", "graph: {[a]: 1}\n"));
+    const auto nested = LoadPipelineConfig(files.Write("nested.yaml", "graph: {[a]: 1}\n"));
     ASSERT_FALSE(nested.ok());
     EXPECT_NE(message(nested).find("nested.yaml: line 1: a key must be a plain name"),
               std::string::npos)
         << message(nested);
-    const auto list = LoadGraphConfig(write("list.yaml", "- 1\n"));
+    const auto list = LoadGraphConfig(files.Write("list.yaml", "- 1\n"));
     ASSERT_FALSE(list.ok());
     EXPECT_NE(message(list).find("the pose graph config must be a YAML map"), std::string::npos);
-    const auto section = LoadPipelineConfig(write("section.yaml", "graph: 3\n"));
+    const auto section = LoadPipelineConfig(files.Write("section.yaml", "graph: 3\n"));
     ASSERT_FALSE(section.ok());
     EXPECT_NE(message(section).find("'graph': expected a map"), std::string::npos);
 }
