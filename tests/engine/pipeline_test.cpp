@@ -10,6 +10,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "engine/config_json.hpp"
 #include "engine/dataset_run.hpp"
 #include "engine/mesh_metrics.hpp"
 #include "engine/trajectory_metrics.hpp"
@@ -212,6 +213,12 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     ASSERT_FALSE(report.is_discarded()) << "report.json parses";
     EXPECT_DOUBLE_EQ(report["timings_s"]["verification"].get<double>(), summary.verify_s);
     EXPECT_DOUBLE_EQ(report["timings_s"]["loop_search"].get<double>(), summary.search_s());
+    // The run's graph and loop closure settings, as a graph config would set them.
+    EXPECT_EQ(report["config"]["graph"], GraphConfigJson(pipeline->config().graph));
+    EXPECT_EQ(report["config"]["graph"]["loop_closure"]["submap_window"].get<int>(),
+              pipeline->config().graph.loops.submap_window);
+    EXPECT_EQ(report["config"]["voxel_size_m"].get<double>(),
+              pipeline->config().volume_config.voxel_size_m);
     fs::remove_all(out);
 }
 
