@@ -89,6 +89,7 @@ struct Pipeline::Impl {
         o.registered += step.registered ? 1 : 0;
         o.skipped += step.skipped ? 1 : 0;
         o.fallbacks += step.fallback ? 1 : 0;
+        o.levelings += step.releveled ? 1 : 0;
         if (step.registered) iterations += static_cast<size_t>(step.iterations);
         summary.preprocess_s += step.preprocess_s;
         points += step.points;

@@ -50,11 +50,10 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
     const PipelineSummary s = Summary();
     report["scans"] = s.odometry.scans;
     report["keyframes"] = s.odometry.keyframes;
-    report["odometry"] = {{"registered", s.odometry.registered},
-                          {"skipped", s.odometry.skipped},
-                          {"vio_fallbacks", s.odometry.fallbacks},
-                          {"mean_iterations", s.odometry.mean_iterations},
-                          {"mean_points", s.odometry.mean_points}};
+    report["odometry"] = {
+        {"registered", s.odometry.registered},           {"skipped", s.odometry.skipped},
+        {"vio_fallbacks", s.odometry.fallbacks},         {"depth_levelings", s.odometry.levelings},
+        {"mean_iterations", s.odometry.mean_iterations}, {"mean_points", s.odometry.mean_points}};
     report["loop_candidates"] = s.loop_candidates;
     report["loops_accepted"] = s.loops_accepted;
     report["optimizations"] = s.optimizations;

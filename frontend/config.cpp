@@ -36,6 +36,13 @@ Setter Set(Member member) {
             Set < type>([](OdometryConfig* c) -> type& { return c->section.field; }) \
     }
 
+// depth.level_<field>: DepthConfig::leveling.<field>.
+#define SONARMAP_LEVEL_KEY(field, type)                                                   \
+    {                                                                                     \
+        "depth.level_" #field,                                                            \
+            Set<type>([](OdometryConfig* c) -> type& { return c->depth.leveling.field; }) \
+    }
+
 const std::map<std::string, Setter>& Keys() {
     static const std::map<std::string, Setter> keys = {
         SONARMAP_KEY(preprocess, range_min_m, double),
@@ -75,6 +82,14 @@ const std::map<std::string, Setter>& Keys() {
         SONARMAP_KEY(depth, enabled, bool),
         SONARMAP_KEY(depth, weight, double),
         SONARMAP_KEY(depth, prior_only_gain, double),
+        SONARMAP_LEVEL_KEY(gain, double),
+        SONARMAP_LEVEL_KEY(window_m, double),
+        SONARMAP_LEVEL_KEY(every_scans, int),
+        SONARMAP_LEVEL_KEY(sigma_m, double),
+        SONARMAP_LEVEL_KEY(prior_deg, double),
+        SONARMAP_LEVEL_KEY(max_step_deg, double),
+        SONARMAP_LEVEL_KEY(min_span_m, double),
+        SONARMAP_LEVEL_KEY(min_lever_m, double),
         SONARMAP_KEY(keyframes, distance_m, double),
         SONARMAP_KEY(keyframes, rotation_deg, double),
         SONARMAP_KEY(keyframes, interval_s, double),
@@ -83,6 +98,7 @@ const std::map<std::string, Setter>& Keys() {
 }
 
 #undef SONARMAP_KEY
+#undef SONARMAP_LEVEL_KEY
 
 }  // namespace
 
@@ -165,6 +181,7 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (!(depth.prior_only_gain >= 0.0 && depth.prior_only_gain <= 1.0)) {
         return Fail(why, "depth.prior_only_gain must be in [0, 1]");
     }
+    if (!depth.leveling.IsValid(why)) return false;
     if (!Positive(keyframes.distance_m) || !Positive(keyframes.rotation_deg) ||
         !Positive(keyframes.interval_s)) {
         return Fail(why, "keyframes.distance_m, rotation_deg and interval_s must be > 0");

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/status.hpp"
+#include "frontend/depth_leveling.hpp"
 
 namespace sonarmap::frontend {
 
@@ -130,13 +131,18 @@ struct MotionPriorConfig {
 
 struct DepthConfig {
     bool enabled = false;
-    // Information of the depth residual, as the weight of this many perfectly-matched points
-    // of the ICP normal equations (1 / m^2 each). Strong enough to stop z drift in tunnels,
-    // soft enough not to pass the sensor's 2 cm noise into every pose.
+    // Information of the depth residual (Eq. 3; VIO-aided runs, and sonar-only runs with
+    // leveling.gain 0), as the weight of this many perfectly-matched points of the ICP normal
+    // equations (1 / m^2 each). Strong enough to stop z drift in tunnels, soft enough not to
+    // pass the sensor's 2 cm noise into every pose.
     double weight = 20.0;
     // Without sonar registration (use_sonar false) z is pulled towards the depth reading by
     // this share per scan: a low-pass of ~5 scans (1 s) against the sensor's 2 cm noise.
     double prior_only_gain = 0.2;
+    // Eq. (3c) (depth_leveling.hpp): sonar-only runs (constant-velocity prior, no gravity)
+    // re-level the local world from depth along the path, instead of Eq. (3) and the
+    // low-pass. Keys depth.level_gain, depth.level_window_m, ... (one per field).
+    DepthLevelingConfig leveling;
 };
 
 struct KeyframeConfig {

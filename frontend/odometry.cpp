@@ -41,7 +41,8 @@ Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
       map_(config.map.voxel_size_m, config.map.max_distance_m, config.map.max_points_per_voxel,
            config.registration.point_to_plane),
       threshold_(config.threshold, config.preprocess.range_max_m),
-      keyframe_selector_(config.keyframes) {}
+      keyframe_selector_(config.keyframes),
+      leveler_(config.depth.leveling) {}
 
 Eigen::Isometry3d Odometry::Predict(const std::optional<Eigen::Isometry3d>& vio_increment) const {
     if (poses_.empty()) return T_world_sonar_first_;
@@ -83,11 +84,20 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
     const bool use_depth =
         config_.depth.enabled && z_world_depth_m.has_value() && std::isfinite(*z_world_depth_m);
     const bool enough_points = step.points >= config_.registration.min_points;
+    // Sonar-only (no VIO, so no gravity direction) the depth enters through Eq. (3c) alone:
+    // Eq. (3)'s residual holds z against a map that keeps the tilt, and the tilt runs away
+    // (depth_leveling.hpp). VIO runs, in their gaps too, keep Eq. (3).
+    const bool gravity_seen = aiding.up_sonar.has_value() && config_.prior.gravity_weight > 0.0;
+    const bool leveling = use_depth && config_.use_sonar && !gravity_seen &&
+                          config_.prior.kind == PriorKind::kConstantVelocity &&
+                          config_.depth.leveling.gain > 0.0;
 
     step.T_world_sonar = T_pred;
     if (config_.use_sonar && enough_points && !map_.empty()) {
         RegistrationAiding residuals;
-        if (use_depth) residuals.depth = DepthObservation{*z_world_depth_m, config_.depth.weight};
+        if (use_depth && !leveling) {
+            residuals.depth = DepthObservation{*z_world_depth_m, config_.depth.weight};
+        }
         const MotionPriorConfig& prior = config_.prior;
         const bool from_vio = step.used_vio;
         const bool have_velocity = poses_.size() >= 2;
@@ -118,13 +128,23 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         }
     }
     const bool first = poses_.empty();
-    if (use_depth && !first && (!step.registered || config_.depth.weight <= 0.0)) {
+    if (use_depth && !leveling && !first && (!step.registered || config_.depth.weight <= 0.0)) {
         // No depth residual in the registration: low-pass z towards the depth reading.
         double& z = step.T_world_sonar.translation().z();
         z += config_.depth.prior_only_gain * (*z_world_depth_m - z);
     }
     step.skipped = config_.use_sonar && !first && !step.registered;
     step.T_world_sonar = Orthonormalized(step.T_world_sonar);
+    if (leveling) {
+        // Eq. (3c): re-level the local world (map, the poses Eq. (8) extrapolates, this pose).
+        leveler_.Add(step.T_world_sonar.translation(), *z_world_depth_m);
+        if (const std::optional<Eigen::Isometry3d> C = leveler_.Correction()) {
+            step.T_world_sonar = Orthonormalized(*C * step.T_world_sonar);
+            for (Eigen::Isometry3d& T : poses_) T = *C * T;
+            map_.Transform(*C);
+            step.releveled = true;
+        }
+    }
     if (step.fallback || step.skipped) ++unaided_since_keyframe_;
 
     if (config_.use_sonar && enough_points) {

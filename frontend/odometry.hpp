@@ -1,7 +1,8 @@
 // Sonar odometry, one scan at a time: preprocess, predict (VIO increment or constant
 // velocity), register against the local map with the adaptive threshold and the optional
-// depth residual, update the map and the threshold, select keyframes. A thin class composing
-// preprocess, motion_prior, registration, adaptive_threshold, voxel_hash_map and keyframes.
+// depth residual, re-level from depth where no gravity is seen, update the map and the
+// threshold, select keyframes. A thin class composing preprocess, motion_prior, registration,
+// depth_leveling, adaptive_threshold, voxel_hash_map and keyframes.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -25,7 +26,8 @@ struct OdometryStep {
     bool used_vio = false;    // the prediction came from the VIO increment
     bool fallback = false;    // VIO prior selected but unavailable here: constant velocity used
     bool keyframe = false;
-    int points = 0;  // preprocessed source points
+    bool releveled = false;  // Eq. (3c) moved the local world after this scan's registration
+    int points = 0;          // preprocessed source points
     int iterations = 0;
     int correspondences = 0;
     double threshold_m = 0.0;   // sigma of the adaptive threshold used for this scan
@@ -69,6 +71,7 @@ class Odometry {
     VoxelHashMap map_;
     AdaptiveThreshold threshold_;
     KeyframeSelector keyframe_selector_;
+    DepthLeveler leveler_;  // Eq. (3c), sonar-only with depth
     std::vector<Keyframe> keyframes_;
     std::vector<Eigen::Isometry3d> poses_;  // the last two, T_world_sonar
     double last_stamp_s_ = 0.0;

@@ -245,4 +245,12 @@ std::vector<Eigen::Vector3d> VoxelHashMap::Points() const {
     return points;
 }
 
+void VoxelHashMap::Transform(const Eigen::Isometry3d& T_new_old) {
+    std::vector<Eigen::Vector3d> points = Points();
+    for (Eigen::Vector3d& p : points) p = T_new_old * p;
+    VoxelHashMap moved(voxel_m_, max_distance_m_, max_points_, with_normals_);
+    moved.AddPoints(points);
+    *this = std::move(moved);
+}
+
 }  // namespace sonarmap::frontend

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -76,6 +77,10 @@ class VoxelHashMap {
                         NearestMemo* memo = nullptr) const;
 
     std::vector<Eigen::Vector3d> Points() const;
+
+    // Moves every point by T_new_old and rebuilds the voxels (and normals) around them: a
+    // voxel may now receive more than max_points_per_voxel old points, the extra are dropped.
+    void Transform(const Eigen::Isometry3d& T_new_old);
 
   private:
     // Sums over every point added to a voxel, relative to its first point (no cancellation).

@@ -72,6 +72,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
     j["registered"] = s.registered;
     j["skipped"] = s.skipped;
     j["fallbacks"] = s.fallbacks;
+    j["depth_levelings"] = s.levelings;
     j["keyframes"] = s.keyframes;
     j["mean_icp_iterations"] = s.mean_iterations;
     j["mean_points_per_scan"] = s.mean_points;

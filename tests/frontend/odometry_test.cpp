@@ -50,13 +50,15 @@ class OdometryRunTest : public ::testing::Test {
         delete dir_;
     }
 
-    static engine::TrajectoryMetrics Evaluate(const OdometryConfig& config) {
+    static engine::TrajectoryMetrics Evaluate(const OdometryConfig& config,
+                                              engine::OdometryRunSummary* summary = nullptr) {
         const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
         EXPECT_TRUE(dataset.ok()) << dataset.status().ToString();
         const Result<engine::OdometryRunResult> run = engine::RunOdometry(*dataset, config);
         EXPECT_TRUE(run.ok()) << run.status().ToString();
         EXPECT_EQ(run->T_world_sonar.size(), dataset->ScanCount());
         EXPECT_GT(run->summary.keyframes, 3u);
+        if (summary != nullptr) *summary = run->summary;
         const Result<Trajectory> gt = dataset->LoadGroundTruth();
         const auto metrics = engine::EvaluateTrajectory(run->T_world_sonar, *gt);
         EXPECT_TRUE(metrics.ok()) << metrics.status().ToString();
@@ -84,6 +86,20 @@ TEST_F(OdometryRunTest, SonarWithVioPriorBeatsTheVioPriorAlone) {
     const engine::TrajectoryMetrics vio = Evaluate(config);
     EXPECT_LT(fused.rte_percent, 0.75);
     EXPECT_LT(fused.rte_percent, vio.rte_percent);
+}
+
+// Sonar-only with depth: Eq. (3c) re-levels the local world from depth along the path, and
+// holds z without the tilt Eq. (3)'s residual builds up against a tilted map.
+TEST_F(OdometryRunTest, SonarOnlyWithDepthIsLevelledByIt) {
+    OdometryConfig config;
+    config.depth.enabled = true;
+    engine::OdometryRunSummary summary;
+    const engine::TrajectoryMetrics levelled = Evaluate(config, &summary);
+    EXPECT_GT(summary.levelings, 30u);  // every 10 scans once 3 m are behind
+    // Measured here: z RMSE 0.015 m levelled, 0.071 m with Eq. (3) (depth.level_gain 0);
+    // RTE 0.69 / 0.52 %: on 22 m the tilt has not run away yet.
+    EXPECT_LT(levelled.z_rmse_m, 0.03);
+    EXPECT_LT(levelled.rte_percent, 1.5);
 }
 
 // Sonar-only registration runs on the cv_ settings (RegistrationConfig), the VIO-aided one on
@@ -282,6 +298,18 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
     const auto tilt = load("tilt.yaml", "prior:\n  cv_tilt_rate_damping: 1\n");
     ASSERT_TRUE(tilt.ok()) << tilt.status().ToString();
     EXPECT_DOUBLE_EQ(tilt->prior.cv_tilt_rate_damping, 1.0);
+    const auto level = load("level.yaml",
+                            "depth:\n  level_gain: 0.25\n  level_window_m: 12\n"
+                            "  level_every_scans: 4\n  level_min_lever_m: 1.5\n");
+    ASSERT_TRUE(level.ok()) << level.status().ToString();
+    EXPECT_DOUBLE_EQ(level->depth.leveling.gain, 0.25);
+    EXPECT_DOUBLE_EQ(level->depth.leveling.window_m, 12.0);
+    EXPECT_EQ(level->depth.leveling.every_scans, 4);
+    EXPECT_DOUBLE_EQ(level->depth.leveling.min_lever_m, 1.5);
+    const auto bad_level = load("bad_level.yaml", "depth:\n  level_sigma_m: 0\n");
+    ASSERT_FALSE(bad_level.ok());
+    EXPECT_NE(bad_level.status().message().find("depth.level_sigma_m"), std::string::npos)
+        << bad_level.status().message();
     fs::remove_all(dir);
 }
 

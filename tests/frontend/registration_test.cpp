@@ -273,6 +273,35 @@ TEST(VoxelHashMapTest, RememberedNearestPointIsTheFreshSearchsAnswer) {
 // Far voxels go, each replaced by the last block: afterwards the map holds exactly the voxels
 // whose first point is within max_distance_m of the origin (with their points), and every one of
 // them is still found through the rebuilt table.
+// Eq. (3c) re-levels the odometry's map: every point moves with the correction, and the
+// nearest-point searches (with normals) answer in the moved frame.
+TEST(VoxelHashMapTest, TransformMovesEveryPointAndItsNormal) {
+    VoxelHashMap map(0.15, 100.0, 1000, /*with_normals=*/true);
+    std::mt19937 random(5);
+    std::uniform_real_distribution<double> coordinate(-3.0, 3.0);
+    std::vector<Eigen::Vector3d> points(4000);
+    for (Eigen::Vector3d& p : points) p = {coordinate(random), coordinate(random), -2.0};
+    map.AddPoints(points);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.4, -1.3, 0.07);
+    map.Transform(T);
+    EXPECT_EQ(map.Points().size(), points.size());
+    const Eigen::Vector3d up = T.linear() * Eigen::Vector3d::UnitZ();  // the plane's normal
+    int planar = 0;
+    for (size_t i = 0; i < points.size(); i += 7) {
+        Eigen::Vector3d closest, normal;
+        double distance_m = 1.0;
+        ASSERT_TRUE(map.ClosestSurface(T * points[i], &closest, &normal, &distance_m));
+        EXPECT_LT(distance_m, 1e-5) << "point " << i;
+        if (normal.norm() > 0.5) {
+            ++planar;
+            EXPECT_GT(std::abs(normal.dot(up)), 0.999) << "point " << i;
+        }
+    }
+    EXPECT_GT(planar, 100);  // 161 of 572: voxels with too few points have no normal
+}
+
 TEST(VoxelHashMapTest, RemoveFarAwayKeepsExactlyTheNearVoxels) {
     const double voxel_m = 0.15, max_distance_m = 1.2;
     VoxelHashMap map(voxel_m, max_distance_m, 4);
