@@ -50,10 +50,13 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
     const PipelineSummary s = Summary();
     report["scans"] = s.odometry.scans;
     report["keyframes"] = s.odometry.keyframes;
-    report["odometry"] = {
-        {"registered", s.odometry.registered},           {"skipped", s.odometry.skipped},
-        {"vio_fallbacks", s.odometry.fallbacks},         {"depth_levelings", s.odometry.levelings},
-        {"mean_iterations", s.odometry.mean_iterations}, {"mean_points", s.odometry.mean_points}};
+    nlohmann::json& odometry_report = report["odometry"];
+    odometry_report["registered"] = s.odometry.registered;
+    odometry_report["skipped"] = s.odometry.skipped;
+    odometry_report["vio_fallbacks"] = s.odometry.fallbacks;
+    odometry_report["depth_levelings"] = s.odometry.levelings;
+    odometry_report["mean_iterations"] = s.odometry.mean_iterations;
+    odometry_report["mean_points"] = s.odometry.mean_points;
     report["loop_candidates"] = s.loop_candidates;
     report["loops_accepted"] = s.loops_accepted;
     report["optimizations"] = s.optimizations;

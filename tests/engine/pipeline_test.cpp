@@ -212,6 +212,10 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     const nlohmann::json report = nlohmann::json::parse(report_file, nullptr, false);
     ASSERT_FALSE(report.is_discarded()) << "report.json parses";
     EXPECT_DOUBLE_EQ(report["timings_s"]["verification"].get<double>(), summary.verify_s);
+    // The odometry's counts; Eq. (3c) levels sonar-only runs only, never this fusion one.
+    EXPECT_EQ(report["odometry"]["registered"].get<size_t>(), summary.odometry.registered);
+    EXPECT_EQ(report["odometry"]["vio_fallbacks"].get<size_t>(), summary.odometry.fallbacks);
+    EXPECT_EQ(report["odometry"]["depth_levelings"].get<size_t>(), 0u);
     EXPECT_DOUBLE_EQ(report["timings_s"]["loop_search"].get<double>(), summary.search_s());
     // The run's graph and loop closure settings, as a graph config would set them.
     EXPECT_EQ(report["config"]["graph"], GraphConfigJson(pipeline->config().graph));
