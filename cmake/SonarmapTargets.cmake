@@ -18,15 +18,30 @@ function(sonarmap_component name)
     sonarmap_warnings(sonarmap_${name})
 endfunction()
 
-# sonarmap_test(NAME SOURCES ... DEPS ...): one GoogleTest executable, tests discovered.
+# sonarmap_test(NAME SOURCES ... DEPS ... [ONE_PROCESS_SUITES suite ...]): one GoogleTest
+# executable, tests discovered, each test a ctest process of its own. A suite named in
+# ONE_PROCESS_SUITES is one ctest test instead (NAME.suite, all its cases in one process): for
+# suites whose SetUpTestSuite simulates a dataset and maps it, which one process per case
+# would repeat for every case.
 function(sonarmap_test name)
-    cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+    cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;ONE_PROCESS_SUITES" ${ARGN})
     add_executable(${name} ${ARG_SOURCES})
     target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE
         SONARMAP_SOURCE_DIR="${SONARMAP_ROOT_DIR}"
         SONARMAP_SHARED_DIR="${SONARMAP_ROOT_DIR}/../shared")
     sonarmap_warnings(${name})
-    gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 300)
+    set(filter "*")
+    if(ARG_ONE_PROCESS_SUITES)
+        set(excluded "")
+        foreach(suite ${ARG_ONE_PROCESS_SUITES})
+            list(APPEND excluded "${suite}.*")
+            add_test(NAME ${name}.${suite} COMMAND ${name} --gtest_filter=${suite}.*)
+            set_tests_properties(${name}.${suite} PROPERTIES TIMEOUT 900)
+        endforeach()
+        list(JOIN excluded ":" excluded)
+        set(filter "-${excluded}")
+    endif()
+    gtest_discover_tests(${name} TEST_PREFIX "${name}." TEST_FILTER "${filter}"
+                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()

@@ -1,5 +1,5 @@
 sonarmap_test(engine_test SOURCES loop_graph_test.cpp pipeline_test.cpp DEPS sonarmap::engine sonarmap::sim
-              nlohmann_json::nlohmann_json)
+              nlohmann_json::nlohmann_json ONE_PROCESS_SUITES PipelineTest)
 # Metrics with known answers and georeferencing: small and fast, no simulation.
 sonarmap_test(engine_eval_test
     SOURCES trajectory_metrics_test.cpp eval_run_test.cpp georef_test.cpp loop_metrics_test.cpp
