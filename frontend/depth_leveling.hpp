@@ -11,9 +11,11 @@
 // with dz the current pose's own z error. z_i is the depth sensor's reading at scan i, so each
 // scan of the window gives one linear equation in x = (theta_x, theta_y, dz):
 //   r_i = (z_i - p_n,z - v_i,z) - a_i^T x,   a_i = (v_i,y, -v_i,x, 1)                    (3c)
-// solved by least squares with residual sigma sigma_m and a prior sigma on each tilt angle
-// (a straight path fixes only the tilt across it; the prior keeps the other at zero). The
-// window is the last window_m of path. The correction C, a share `gain` of the solution
+// solved by least squares with residual sigma sigma_m and a prior sigma on each tilt angle.
+// A straight path fixes only the tilt across it, so the tilt about an axis is kept only where
+// the window's rms horizontal spread across that axis is at least min_lever_m; else a roll
+// about the run's own axis would follow centimetre wiggles of the path. The window is the
+// last window_m of path. The correction C, a share `gain` of the solution
 // (rotation about p_n, then dz along z), is applied to the whole local world: map, poses and
 // the window itself, so the next solve sees only what is left.
 #pragma once
@@ -28,13 +30,13 @@ namespace sonarmap::frontend {
 struct DepthLevelingConfig {
     // Share of the estimated tilt removed each time; 0 turns Eq. (3c) off and sonar-only runs
     // use Eq. (3)'s residual instead. Sonar-only with depth, seed 1, Eq. (3) -> Eq. (3c) at
-    // 0.5: RTE 700 m cave 81 -> 1.27 %, cavern 34 -> 5.3 %, pier 48 -> 12.8 %; z RMSE
-    // 0.42 -> 0.043 m on the cave (docs/benchmarks.md, "Session 14").
+    // 0.5: RTE 700 m cave 79.5 -> 1.27 %, cavern 34 -> 5.3 %, pier 48 -> 12.8 %; z RMSE
+    // 0.44 -> 0.043 m on the cave (docs/benchmarks.md, "Session 14").
     double gain = 0.5;
     double window_m = 30.0;  // of path behind the current pose
     int every_scans = 10;    // a solve after this many scans (each correction moves the map)
     // Residual sigma: the sensor's 2 cm noise plus z errors that are not tilt (a slide of ICP
-    // along z looks the same over a straight run). 0.05 let chance wiggles through on the pier.
+    // along z looks the same over a straight run). 0.05 without the lever-arm test: pier 15 %.
     double sigma_m = 0.1;
     double prior_deg = 2.0;     // prior sigma on each tilt angle per solve
     double max_step_deg = 1.0;  // cap on one correction's rotation

@@ -32,19 +32,24 @@ std::vector<Eigen::Vector3d> Tilted(const std::vector<Eigen::Vector3d>& truth,
     return estimate;
 }
 
+// One solve over the whole path, applied whole: what Eq. (3c) measures, without the loop.
+DepthLevelingConfig OneFullSolve(size_t scans) {
+    DepthLevelingConfig config;
+    config.gain = 1.0;
+    config.window_m = 100.0;
+    config.every_scans = static_cast<int>(scans);
+    config.max_step_deg = 10.0;
+    config.prior_deg = 30.0;
+    return config;
+}
+
 TEST(DepthLevelingTest, RecoversTheTiltOfATurningPathAndLevelsIt) {
     const std::vector<Eigen::Vector3d> truth = TurningPath();
     const Eigen::Matrix3d R_error = (Eigen::AngleAxisd(3.0 * kDeg, Eigen::Vector3d::UnitX()) *
                                      Eigen::AngleAxisd(-2.0 * kDeg, Eigen::Vector3d::UnitY()))
                                         .toRotationMatrix();
     const std::vector<Eigen::Vector3d> estimate = Tilted(truth, R_error);
-    DepthLevelingConfig config;
-    config.gain = 1.0;
-    config.window_m = 100.0;
-    config.every_scans = static_cast<int>(truth.size());
-    config.max_step_deg = 10.0;
-    config.prior_deg = 30.0;
-    DepthLeveler leveler(config);
+    DepthLeveler leveler(OneFullSolve(truth.size()));
     for (size_t i = 0; i < truth.size(); ++i) leveler.Add(estimate[i], truth[i].z());
     const std::optional<Eigen::Isometry3d> C = leveler.Correction();
     ASSERT_TRUE(C.has_value());
@@ -76,13 +81,7 @@ TEST(DepthLevelingTest, AStraightRunCorrectsItsPitchButNotItsRoll) {
         estimate[i].y() += 0.03 * std::sin(0.37 * i);
         depth.push_back(truth[i].z() + 0.01 * std::sin(0.37 * i));
     }
-    DepthLevelingConfig config;
-    config.gain = 1.0;
-    config.window_m = 100.0;
-    config.every_scans = static_cast<int>(truth.size());
-    config.max_step_deg = 10.0;
-    config.prior_deg = 30.0;
-    DepthLeveler leveler(config);
+    DepthLeveler leveler(OneFullSolve(truth.size()));
     for (size_t i = 0; i < truth.size(); ++i) leveler.Add(estimate[i], depth[i]);
     ASSERT_TRUE(leveler.Correction().has_value());
     EXPECT_NEAR(leveler.LastTiltRad().y() / kDeg, -1.5, 0.05);  // the pitch, undone
