@@ -1,8 +1,8 @@
 // Sonar odometry, one scan at a time: preprocess, predict (VIO increment or constant
 // velocity), register against the local map with the adaptive threshold and the optional
-// depth residual, re-level from depth where no gravity is seen, update the map and the
-// threshold, select keyframes. A thin class composing preprocess, motion_prior, registration,
-// depth_leveling, adaptive_threshold, voxel_hash_map and keyframes.
+// depth residual (VIO runs) or re-level from depth (sonar-only runs, Eq. 3c), update the map
+// and the threshold, select keyframes. A thin class composing preprocess, motion_prior,
+// registration, depth_leveling, adaptive_threshold, voxel_hash_map and keyframes.
 #pragma once
 
 #include <Eigen/Geometry>
