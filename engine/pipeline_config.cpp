@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "core/trajectory.hpp"
@@ -263,6 +264,17 @@ nlohmann::json GraphConfigJson(const LoopGraphConfig& graph) {
     for (const auto& [name, field] : kLoopIntegers) loops[name] = graph.loops.*field;
     loops["voxel_sizes_m"] = graph.loops.voxel_sizes_m;
     loops["hold_lone_loops_without_gravity"] = graph.loops.hold_lone_loops_without_gravity;
+    return j;
+}
+
+nlohmann::json OdometryConfigJson(const frontend::OdometryConfig& odometry) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [name, value] : frontend::OdometryConfigEntries(odometry)) {
+        const size_t dot = name.find('.');
+        nlohmann::json& slot =
+            dot == std::string::npos ? j[name] : j[name.substr(0, dot)][name.substr(dot + 1)];
+        std::visit([&slot](auto v) { slot = v; }, value);
+    }
     return j;
 }
 

@@ -33,11 +33,16 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
     report["depth"] = config.depth ? "on" : "off";
     report["finished"] = finished();
     // The run's settings beside the mode and depth above; "graph" loads back with
-    // --graph-config (engine/config_json.hpp).
+    // --graph-config, "odometry" (also odometry_config.yaml) with --config
+    // (engine/config_json.hpp).
+    const frontend::OdometryConfig odometry_config = config.EffectiveOdometry();
     report["config"] = {{"loops", config.loops},
                         {"volume", config.volume},
                         {"voxel_size_m", config.volume_config.voxel_size_m},
-                        {"graph", GraphConfigJson(config.graph)}};
+                        {"graph", GraphConfigJson(config.graph)},
+                        {"odometry", OdometryConfigJson(odometry_config)}};
+    SONARMAP_RETURN_IF_ERROR(io::WriteFileAtomically(
+        out + "odometry_config.yaml", frontend::OdometryConfigYaml(odometry_config)));
     if (options.origin != nullptr) report["origin"] = GeoOriginJson(*options.origin);
     if (volume() != nullptr) {
         const TriangleMesh mesh = ExtractMesh();

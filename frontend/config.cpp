@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -17,34 +18,43 @@ bool Fail(std::string* why, const std::string& message) {
 
 bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 
-// One settable key: parses the YAML scalar into the config member, false on a bad type.
-using Setter = std::function<bool(const YAML::Node&, OdometryConfig*)>;
+// One key: parses a YAML scalar into the config member (false on a bad type), and reads the
+// member back for OdometryConfigEntries.
+struct Key {
+    std::function<bool(const YAML::Node&, OdometryConfig*)> set;
+    std::function<ConfigValue(const OdometryConfig&)> get;
+};
 
-template <typename T, typename Member>
-Setter Set(Member member) {
-    return [member](const YAML::Node& node, OdometryConfig* config) {
-        T value{};
-        if (!node.IsScalar() || !YAML::convert<T>::decode(node, value)) return false;
-        member(config) = value;
-        return true;
-    };
+template <typename T, typename Member, typename Read>
+Key MakeKey(Member member, Read read) {
+    return {[member](const YAML::Node& node, OdometryConfig* config) {
+                T value{};
+                if (!node.IsScalar() || !YAML::convert<T>::decode(node, value)) return false;
+                member(*config) = value;
+                return true;
+            },
+            [read](const OdometryConfig& config) {
+                return ConfigValue(std::in_place_type<T>, read(config));
+            }};
 }
 
-#define SONARMAP_KEY(section, field, type)                                           \
-    {                                                                                \
-#section "." #field,                                                         \
-            Set < type>([](OdometryConfig* c) -> type& { return c->section.field; }) \
+#define SONARMAP_KEY(section, field, type)                                              \
+    {                                                                                   \
+#section "." #field,                                                            \
+            MakeKey < type>([](OdometryConfig& c) -> type& { return c.section.field; }, \
+                            [](const OdometryConfig& c) { return c.section.field; })    \
     }
 
 // depth.level_<field>: DepthConfig::leveling.<field>.
-#define SONARMAP_LEVEL_KEY(field, type)                                                   \
-    {                                                                                     \
-        "depth.level_" #field,                                                            \
-            Set<type>([](OdometryConfig* c) -> type& { return c->depth.leveling.field; }) \
+#define SONARMAP_LEVEL_KEY(field, type)                                                      \
+    {                                                                                        \
+        "depth.level_" #field,                                                               \
+            MakeKey<type>([](OdometryConfig& c) -> type& { return c.depth.leveling.field; }, \
+                          [](const OdometryConfig& c) { return c.depth.leveling.field; })    \
     }
 
-const std::map<std::string, Setter>& Keys() {
-    static const std::map<std::string, Setter> keys = {
+const std::map<std::string, Key>& Keys() {
+    static const std::map<std::string, Key> keys = {
         SONARMAP_KEY(preprocess, range_min_m, double),
         SONARMAP_KEY(preprocess, range_max_m, double),
         SONARMAP_KEY(preprocess, min_neighbours, int),
@@ -230,7 +240,7 @@ Result<OdometryConfig> LoadOdometryConfig(const std::string& path) {
             const std::string key = section_name + "." + entry.first.Scalar();
             const auto it = Keys().find(key);
             if (it == Keys().end()) return ParseError(path + ": unknown key '" + key + "'");
-            if (!it->second(entry.second, &config)) {
+            if (!it->second.set(entry.second, &config)) {
                 return ParseError(path + ": key '" + key + "': bad value");
             }
         }
@@ -238,6 +248,44 @@ Result<OdometryConfig> LoadOdometryConfig(const std::string& path) {
     std::string why;
     if (!config.IsValid(&why)) return InvalidArgument(path + ": " + why);
     return config;
+}
+
+std::vector<std::pair<std::string, ConfigValue>> OdometryConfigEntries(
+    const OdometryConfig& config) {
+    std::vector<std::pair<std::string, ConfigValue>> entries;
+    for (const auto& [name, key] : Keys()) entries.emplace_back(name, key.get(config));
+    entries.emplace_back("use_sonar", config.use_sonar);
+    return entries;
+}
+
+std::string ConfigValueText(const ConfigValue& value) {
+    if (const bool* b = std::get_if<bool>(&value)) return *b ? "true" : "false";
+    if (const int* i = std::get_if<int>(&value)) return std::to_string(*i);
+    // The shortest decimal that reads back to the same double.
+    char text[32];
+    const auto [end, error] = std::to_chars(text, text + sizeof(text), std::get<double>(value));
+    return error == std::errc() ? std::string(text, end) : std::string("nan");
+}
+
+std::string OdometryConfigYaml(const OdometryConfig& config) {
+    std::ostringstream yaml;
+    yaml << "# sonarmap odometry config: every key, as this run used it (sonarmap odometry\n"
+            "# --config reads it back; docs/odometry.md explains each default).\n";
+    std::string section;
+    for (const auto& [name, value] : OdometryConfigEntries(config)) {
+        const size_t dot = name.find('.');
+        if (dot == std::string::npos) {
+            yaml << name << ": " << ConfigValueText(value) << "\n";
+            section.clear();
+            continue;
+        }
+        if (name.compare(0, dot, section) != 0 || section.size() != dot) {
+            section = name.substr(0, dot);
+            yaml << section << ":\n";
+        }
+        yaml << "  " << name.substr(dot + 1) << ": " << ConfigValueText(value) << "\n";
+    }
+    return yaml.str();
 }
 
 }  // namespace sonarmap::frontend

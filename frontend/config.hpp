@@ -4,6 +4,9 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <variant>
+#include <vector>
 
 #include "core/status.hpp"
 #include "frontend/depth_leveling.hpp"
@@ -168,5 +171,20 @@ struct OdometryConfig {
 // ("map: {voxel_size_m: 0.2}"); missing keys keep their defaults. Unknown keys, wrong types and
 // values that IsValid rejects are errors naming the file and the key.
 [[nodiscard]] Result<OdometryConfig> LoadOdometryConfig(const std::string& path);
+
+// A key's value, as the YAML file spells it.
+using ConfigValue = std::variant<bool, int, double>;
+
+// Every key LoadOdometryConfig reads ("section.member", and "use_sonar") with this config's
+// value, in the order OdometryConfigYaml writes them.
+std::vector<std::pair<std::string, ConfigValue>> OdometryConfigEntries(
+    const OdometryConfig& config);
+
+// "true" / "false", the integer, or the shortest decimal that reads back to the same double.
+std::string ConfigValueText(const ConfigValue& value);
+
+// The config as a YAML file that LoadOdometryConfig reads back to the same values: every key,
+// grouped by section, so that a run's settings can be kept beside its results and re-run.
+std::string OdometryConfigYaml(const OdometryConfig& config);
 
 }  // namespace sonarmap::frontend

@@ -14,10 +14,14 @@
 // solved by least squares with residual sigma sigma_m and a prior sigma on each tilt angle.
 // A straight path fixes only the tilt across it, so the tilt about an axis is kept only where
 // the window's rms horizontal spread across that axis is at least min_lever_m; else a roll
-// about the run's own axis would follow centimetre wiggles of the path. The window is the
-// last window_m of path. The correction C, a share `gain` of the solution
-// (rotation about p_n, then dz along z), is applied to the whole local world: map, poses and
-// the window itself, so the next solve sees only what is left.
+// about the run's own axis would follow centimetre wiggles of the path. dz stays the joint
+// solve's, the z error at p_n given the tilt, also when a tilt is then dropped: re-solving dz
+// with the kept tilt (the window's mean height error, which lags p_n) was measured and lost
+// (sonar-only with depth, seed 1: RTE 700 m cave 1.27 -> 1.55 %, z RMSE 0.043 -> 0.100 m;
+// cavern 5.33 -> 5.98 %; pier 12.76 -> 19.98 %). The window is the last window_m of path.
+// The correction C, a share `gain` of the solution (rotation about p_n, then dz along z), is
+// applied to the whole local world: map, poses, the last keyframe's pose and the window
+// itself, so the next solve sees only what is left.
 #pragma once
 
 #include <Eigen/Geometry>

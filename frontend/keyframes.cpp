@@ -17,4 +17,8 @@ void KeyframeSelector::Accept(const Eigen::Isometry3d& T_world_sonar, double sta
     last_stamp_s_ = stamp_s;
 }
 
+void KeyframeSelector::Transform(const Eigen::Isometry3d& T_new_old) {
+    if (last_pose_) last_pose_ = T_new_old * *last_pose_;
+}
+
 }  // namespace sonarmap::frontend

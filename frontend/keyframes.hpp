@@ -32,6 +32,9 @@ class KeyframeSelector {
     bool IsKeyframe(const Eigen::Isometry3d& T_world_sonar, double stamp_s) const;
     // Records that a keyframe was taken here.
     void Accept(const Eigen::Isometry3d& T_world_sonar, double stamp_s);
+    // The world was moved by T_new_old (a re-levelling, depth_leveling.hpp): the last keyframe's
+    // pose follows it, so distance and turn keep being measured in one frame.
+    void Transform(const Eigen::Isometry3d& T_new_old);
 
   private:
     KeyframeConfig config_;

@@ -142,6 +142,7 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
             step.T_world_sonar = Orthonormalized(*C * step.T_world_sonar);
             for (Eigen::Isometry3d& T : poses_) T = *C * T;
             map_.Transform(*C);
+            keyframe_selector_.Transform(*C);
             step.releveled = true;
         }
     }

@@ -8,6 +8,7 @@
 
 #include "engine/cli/commands.hpp"
 #include "engine/cli/progress.hpp"
+#include "engine/config_json.hpp"
 #include "engine/metrics_json.hpp"
 #include "engine/odometry_run.hpp"
 #include "engine/outputs.hpp"
@@ -80,6 +81,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
     j["odometry_s"] = s.odometry_s;
     j["wall_s"] = s.wall_s;
     j["scans_per_s"] = s.scans_per_s;
+    j["config"] = engine::OdometryConfigJson(config);  // as odometry_config.yaml
     if (dataset->info().groundtruth) {
         const Result<Trajectory> gt = dataset->LoadGroundTruth();
         if (!gt.ok()) return Fail(gt.status());
@@ -89,6 +91,10 @@ int RunOdometryCommand(const OdometryArgs& args) {
     const std::string out = args.out_dir + "/";
     Status written = io::WriteTum(out + "odometry.tum", run->T_world_sonar);
     if (written.ok()) written = engine::WriteKeyframesCsv(out + "keyframes.csv", run->keyframes);
+    if (written.ok()) {
+        written = io::WriteFileAtomically(out + "odometry_config.yaml",
+                                          frontend::OdometryConfigYaml(config));
+    }
     if (written.ok()) written = io::WriteFileAtomically(out + "report.json", j.dump(2) + "\n");
     if (!written.ok()) return Fail(written);
     std::printf(
@@ -113,7 +119,8 @@ void AddOdometryCommand(CLI::App& app, CommandList* commands) {
     CLI::App* sub = app.add_subcommand(
         "odometry", "Sonar odometry (ICP with motion priors and depth) over a dataset folder");
     sub->add_option("dataset", args->dataset, "Dataset folder")->required();
-    sub->add_option("--out", args->out_dir, "Folder for odometry.tum, keyframes.csv, report.json")
+    sub->add_option("--out", args->out_dir,
+                    "Folder for odometry.tum, keyframes.csv, odometry_config.yaml, report.json")
         ->required();
     sub->add_option("--prior", args->prior, "Motion prior: none (constant velocity) or vio")
         ->check(CLI::IsMember({"none", "vio"}))

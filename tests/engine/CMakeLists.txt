@@ -5,6 +5,11 @@ sonarmap_test(engine_eval_test
     SOURCES trajectory_metrics_test.cpp eval_run_test.cpp georef_test.cpp loop_metrics_test.cpp
     DEPS sonarmap::engine nlohmann_json::nlohmann_json)
 
+# sonarmap odometry: the settings of a run, kept and re-run byte for byte.
+add_test(NAME cli.odometry_config
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_odometry.sh $<TARGET_FILE:sonarmap>)
+set_tests_properties(cli.odometry_config PROPERTIES TIMEOUT 300)
+
 # The command line of eval and --origin: exit codes, one-line errors, sidecar and eval.json.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)

@@ -205,7 +205,7 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     fs::remove_all(out);
     ASSERT_TRUE(pipeline->Save(out.string()).ok());
     for (const char* file : {"trajectory.tum", "odometry.tum", "keyframes.csv", "loops.csv",
-                             "mesh.ply", "map.vdb", "report.json"}) {
+                             "mesh.ply", "map.vdb", "report.json", "odometry_config.yaml"}) {
         EXPECT_TRUE(fs::exists(out / file)) << file;
     }
     std::ifstream report_file(out / "report.json");
@@ -223,6 +223,14 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
               pipeline->config().graph.loops.submap_window);
     EXPECT_EQ(report["config"]["voxel_size_m"].get<double>(),
               pipeline->config().volume_config.voxel_size_m);
+    // The odometry's settings (the fusion run's, depth included) load back with --config.
+    const frontend::OdometryConfig odometry = pipeline->config().EffectiveOdometry();
+    EXPECT_EQ(report["config"]["odometry"], OdometryConfigJson(odometry));
+    const Result<frontend::OdometryConfig> reloaded =
+        frontend::LoadOdometryConfig((out / "odometry_config.yaml").string());
+    ASSERT_TRUE(reloaded.ok()) << reloaded.status().ToString();
+    EXPECT_EQ(frontend::OdometryConfigEntries(*reloaded),
+              frontend::OdometryConfigEntries(odometry));
     fs::remove_all(out);
 }
 

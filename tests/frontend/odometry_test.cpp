@@ -10,6 +10,7 @@
 #include <limits>
 #include <string>
 #include <utility>
+#include <variant>
 
 #include "engine/odometry_run.hpp"
 #include "engine/trajectory_metrics.hpp"
@@ -236,6 +237,77 @@ TEST(OdometryTest, KeyframesCountTheUnaidedScansBehindThem) {
     EXPECT_EQ(odometry.keyframes()[0].unaided_scans, 0);
     EXPECT_GT(counted, 0);
     EXPECT_EQ(counted + since, total);
+}
+
+// A re-levelling moves the whole world (Eq. 3c): the last keyframe's pose moves with it, so a
+// sonar that has not moved in the new frame is not a new keyframe.
+TEST(KeyframeSelectorTest, FollowsTheWorldWhenItIsMoved) {
+    KeyframeConfig config;
+    config.distance_m = 0.1;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(40.0, -12.0, -6.0);
+    // 1 deg about the world's x axis and 5 cm down: the sonar moves by ~0.2 m in the world,
+    // not at all in the moved world.
+    Eigen::Isometry3d C = Eigen::Isometry3d::Identity();
+    C.linear() = Eigen::AngleAxisd(M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    C.translation() = Eigen::Vector3d(0.0, 0.0, -0.05);
+    const Eigen::Isometry3d moved = C * T;
+    ASSERT_GE((moved.translation() - T.translation()).norm(), 2.0 * config.distance_m);
+    KeyframeSelector followed(config), stale(config);
+    followed.Accept(T, 0.0);
+    stale.Accept(T, 0.0);
+    followed.Transform(C);
+    EXPECT_FALSE(followed.IsKeyframe(moved, 0.1));
+    EXPECT_TRUE(stale.IsKeyframe(moved, 0.1));  // measured across two frames: looks like travel
+    EXPECT_TRUE(followed.IsKeyframe(moved, 0.1 + config.interval_s));  // time still counts
+}
+
+// The value a key is moved to by the round-trip test: changed, and still valid.
+ConfigValue Moved(const ConfigValue& value) {
+    if (const bool* b = std::get_if<bool>(&value)) return !*b;
+    if (const int* i = std::get_if<int>(&value)) return *i + 1;
+    const double v = std::get<double>(value);
+    return v == 0.0 ? 0.3 : v * 0.9 + 1e-7;  // digits a fixed %g would round away
+}
+
+TEST(OdometryConfigTest, TheWrittenConfigReadsBackKeyByKey) {
+    const fs::path dir = TempDir("written");
+    const auto reload = [&](const OdometryConfig& config) {
+        const fs::path file = dir / "config.yaml";
+        std::ofstream(file) << OdometryConfigYaml(config);
+        return LoadOdometryConfig(file.string());
+    };
+    const OdometryConfig defaults;
+    const auto entries = OdometryConfigEntries(defaults);
+    ASSERT_GT(entries.size(), 40u);
+    const auto same = reload(defaults);
+    ASSERT_TRUE(same.ok()) << same.status().ToString();
+    EXPECT_EQ(OdometryConfigEntries(*same), entries);
+    // Each key alone: written, read back, and only that member moved (a writer that read the
+    // wrong member, or dropped digits, fails here).
+    for (size_t k = 0; k < entries.size(); ++k) {
+        std::string text = OdometryConfigYaml(defaults);
+        const std::string& name = entries[k].first;
+        const size_t dot = name.find('.');
+        const std::string indent = dot == std::string::npos ? "\n" : "\n  ";
+        const std::string member = name.substr(dot + 1);  // all of it without a section
+        const std::string line = indent + member + ": " + ConfigValueText(entries[k].second);
+        const ConfigValue moved = Moved(entries[k].second);
+        // The member's line in its section (member names repeat across sections: find the
+        // section's header first).
+        const size_t section =
+            dot == std::string::npos ? 0 : text.find("\n" + name.substr(0, dot) + ":\n");
+        const size_t at = text.find(line + "\n", section);
+        ASSERT_NE(at, std::string::npos) << name << " not written as" << line;
+        text.replace(at, line.size(), indent + member + ": " + ConfigValueText(moved));
+        const fs::path file = dir / "one.yaml";
+        std::ofstream(file) << text;
+        const auto loaded = LoadOdometryConfig(file.string());
+        ASSERT_TRUE(loaded.ok()) << name << ": " << loaded.status().ToString();
+        auto expected = entries;
+        expected[k].second = moved;
+        EXPECT_EQ(OdometryConfigEntries(*loaded), expected) << name;
+    }
 }
 
 TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
