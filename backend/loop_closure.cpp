@@ -48,6 +48,9 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
     if (min_keyframe_gap < 1) problem = "min_keyframe_gap must be at least 1";
     if (submap_window < 0) problem = "submap_window must not be negative";
     if (voxel_sizes_m.empty()) problem = "voxel_sizes_m needs at least one size";
+    if (!(no_gravity_final_voxel_m >= 0.0 && std::isfinite(no_gravity_final_voxel_m))) {
+        problem = "no_gravity_final_voxel_m must be finite and not negative";
+    }
     for (double v : voxel_sizes_m) {
         if (!(v > 0.0)) problem = "voxel_sizes_m must all be positive";
     }
@@ -146,7 +149,11 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         gravity.weight = config_.gravity_weight;
     }
     SurfelIcpResult result;
-    for (double voxel_m : config_.voxel_sizes_m) {
+    std::vector<double> stages = config_.voxel_sizes_m;
+    if (!config_.gravity_aligned_keyframes && config_.no_gravity_final_voxel_m > 0.0) {
+        stages.push_back(config_.no_gravity_final_voxel_m);
+    }
+    for (double voxel_m : stages) {
         const SurfelMap map(submap, voxel_m);
         result = AlignPointToPlane(source, map, T, voxel_m, config_.max_iterations, gravity);
         candidate.iterations += result.iterations;

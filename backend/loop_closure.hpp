@@ -46,6 +46,14 @@ struct LoopClosureConfig {
     int submap_window = 10;        // w: the submap holds keyframes t-w .. t+w
     // Coarse-to-fine surfel voxel sizes of the submap (m): the first tolerates ~1 m of drift.
     std::vector<double> voxel_sizes_m = {0.5, 0.25};
+    // Without gravity_aligned_keyframes (sonar-only odometry) one more stage at this size ends
+    // the match (0: none). There the weakest direction is roll about a tunnel's axis, and the
+    // 0.25 m surfels leave it ~1 deg off even from the true pose; at 0.125 m it halves.
+    // cave700_s1 Sonar PGO, 55 loops accepted either way, false ones 24 -> 9 with depth and
+    // 22 -> 16 without (end point 0.041 -> 0.033 m, 0.152 -> 0.046 m), at 2.5x the
+    // verification time. With gravity (fusion) the tilt is held already and the stage was
+    // mixed: cave700 0 -> 0 false loops, container 7 -> 5, pier 0 -> 2 (docs/benchmarks.md).
+    double no_gravity_final_voxel_m = 0.125;
     // Smallest over largest eigenvalue of the translation Hessian: below this the match is
     // degenerate (a featureless tunnel could slide along its axis) and is not trusted. The
     // simulated caves give ~0.01 with 2-4 cm errors: rough walls and a varying section do

@@ -171,6 +171,7 @@ const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"max_inconsistency_m", &LoopConfig::max_inconsistency_m},
     {"max_inconsistency_deg", &LoopConfig::max_inconsistency_deg},
     {"effective_points", &LoopConfig::effective_points},
+    {"no_gravity_final_voxel_m", &LoopConfig::no_gravity_final_voxel_m},
 };
 const std::pair<const char*, int LoopConfig::*> kLoopIntegers[] = {
     {"min_keyframe_gap", &LoopConfig::min_keyframe_gap},

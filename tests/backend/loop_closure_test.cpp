@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <tuple>
@@ -175,6 +176,56 @@ TEST_F(LoopClosureTest, GravityAlignedKeyframesKeepTheLoopsTilt) {
     EXPECT_LT(aligned_tilt, 0.02) << "without gravity: " << free_tilt << " deg";
     const Eigen::Isometry3d error = true_relative.inverse() * aligned.T_target_query;
     EXPECT_LT(error.translation().norm(), 0.05);
+}
+
+// Without gravity (sonar-only keyframes) the match's weakest direction is roll about the
+// tunnel: revisits that start at the truth (plus 0.3 m / 2 deg of drift) end off by what the
+// 0.25 m surfel normals leave. The last, 0.125 m stage without gravity halves that (cave700_s1
+// Sonar PGO: false loops 24 -> 9 of 55, docs/benchmarks.md); with gravity it is not run.
+TEST_F(LoopClosureTest, AFinerLastStageSettlesTheRollOfASonarOnlyLoop) {
+    std::vector<frontend::Keyframe> keyframes;
+    std::vector<Eigen::Isometry3d> truth, estimate;
+    RenderInbound(&keyframes, &truth, &estimate);
+    LoopClosureConfig config;  // gravity_aligned_keyframes false: sonar-only keyframes
+    config.min_keyframe_gap = 1;
+    ASSERT_GT(config.no_gravity_final_voxel_m, 0.0);
+    LoopClosureConfig two_stages = config;
+    two_stages.no_gravity_final_voxel_m = 0.0;
+    double error_deg[2] = {0.0, 0.0}, worst_deg = 0.0;
+    int revisits = 0;
+    for (int target = 6; target <= 14; target += 2) {
+        const Eigen::Isometry3d revisit = ReturnPoseNear(truth[target].translation(), 500.0);
+        keyframes.push_back(Render(revisit, 900.0, 100 + target));
+        estimate.push_back(Perturb(revisit, {0.2, -0.2, 0.1}, 2.0));
+        const int query = static_cast<int>(keyframes.size()) - 1;
+        const Eigen::Isometry3d true_relative = truth[target].inverse() * revisit;
+        for (int k = 0; k < 2; ++k) {
+            const LoopCandidate loop = LoopCloser(k == 0 ? config : two_stages)
+                                           .Verify(keyframes, estimate, 700.0, query, target);
+            const Eigen::Isometry3d error = true_relative.inverse() * loop.T_target_query;
+            const double deg = Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI;
+            error_deg[k] += deg / 5.0;
+            if (k == 0) worst_deg = std::max(worst_deg, deg);
+        }
+        if (target == 10) {  // with gravity the final stage is not run: the same answer
+            LoopClosureConfig gravity = config, gravity_two = two_stages;
+            gravity.gravity_aligned_keyframes = gravity_two.gravity_aligned_keyframes = true;
+            const LoopCandidate a =
+                LoopCloser(gravity).Verify(keyframes, estimate, 700.0, query, 10);
+            const LoopCandidate b =
+                LoopCloser(gravity_two).Verify(keyframes, estimate, 700.0, query, 10);
+            EXPECT_TRUE(a.T_target_query.isApprox(b.T_target_query, 0.0));
+            EXPECT_EQ(a.iterations, b.iterations);
+        }
+        keyframes.pop_back();
+        estimate.pop_back();
+        ++revisits;
+    }
+    ASSERT_EQ(revisits, 5);
+    std::printf("mean rotation error: three stages %.3f deg (worst %.3f), two stages %.3f deg\n",
+                error_deg[0], worst_deg, error_deg[1]);
+    EXPECT_LT(error_deg[0], 0.7 * error_deg[1]);
+    EXPECT_LT(worst_deg, 1.0);
 }
 
 TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
