@@ -153,7 +153,11 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
     if (!config_.gravity_aligned_keyframes && config_.no_gravity_final_voxel_m > 0.0) {
         stages.push_back(config_.no_gravity_final_voxel_m);
     }
-    for (double voxel_m : stages) {
+    for (size_t stage = 0; stage < stages.size(); ++stage) {
+        const double voxel_m = stages[stage];
+        // The no-gravity stage refines a converged match only: one the configured stages did
+        // not settle is rejected as it was without it, at no extra cost.
+        if (stage == config_.voxel_sizes_m.size() && !result.converged) break;
         const SurfelMap map(submap, voxel_m);
         result = AlignPointToPlane(source, map, T, voxel_m, config_.max_iterations, gravity);
         candidate.iterations += result.iterations;

@@ -49,10 +49,11 @@ struct LoopClosureConfig {
     // Without gravity_aligned_keyframes (sonar-only odometry) one more stage at this size ends
     // the match (0: none). There the weakest direction is roll about a tunnel's axis, and the
     // 0.25 m surfels leave it ~1 deg off even from the true pose; at 0.125 m it halves.
-    // cave700_s1 Sonar PGO, 55 loops accepted either way, false ones 24 -> 9 with depth and
-    // 22 -> 16 without (end point 0.041 -> 0.033 m, 0.152 -> 0.046 m), at 2.5x the
-    // verification time. With gravity (fusion) the tilt is held already and the stage was
-    // mixed: cave700 0 -> 0 false loops, container 7 -> 5, pier 0 -> 2 (docs/benchmarks.md).
+    // It runs only on a match the stages above converged on. cave700_s1 Sonar PGO with depth,
+    // 55 loops accepted either way: false ones 24 -> 12, end point 0.041 -> 0.022 m, wall
+    // 162 -> 206 s (run on every candidate: 9 false, 245 s; without depth 22 -> 16). With
+    // gravity (fusion) the tilt is held already and the stage was mixed: cave700 0 -> 0 false
+    // loops, container 7 -> 5, pier 0 -> 2 (docs/benchmarks.md, "Session 15").
     double no_gravity_final_voxel_m = 0.125;
     // Smallest over largest eigenvalue of the translation Hessian: below this the match is
     // degenerate (a featureless tunnel could slide along its axis) and is not trusted. The
