@@ -51,9 +51,10 @@ struct LoopClosureConfig {
     // 0.25 m surfels leave it ~1 deg off even from the true pose; at 0.125 m it halves.
     // It runs only on a match the stages above converged on. cave700_s1 Sonar PGO with depth,
     // 55 loops accepted either way: false ones 24 -> 12, end point 0.041 -> 0.022 m, wall
-    // 162 -> 206 s (run on every candidate: 9 false, 245 s; without depth 22 -> 16). With
-    // gravity (fusion) the tilt is held already and the stage was mixed: cave700 0 -> 0 false
-    // loops, container 7 -> 5, pier 0 -> 2 (docs/benchmarks.md, "Session 15").
+    // 162 -> 206 s (run on every candidate: 9 false, 245 s); without depth 22 -> 16, end point
+    // 0.152 -> 0.046 m, 165 -> 169 s. With gravity (fusion) the tilt is held already and the
+    // stage was mixed: cave700 0 -> 0 false loops, container 7 -> 5, pier 0 -> 2
+    // (docs/benchmarks.md, "Session 15").
     double no_gravity_final_voxel_m = 0.125;
     // Smallest over largest eigenvalue of the translation Hessian: below this the match is
     // degenerate (a featureless tunnel could slide along its axis) and is not trusted. The
