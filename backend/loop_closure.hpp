@@ -8,7 +8,8 @@
 //
 // Verification: the target's submap is the points of keyframes t-w..t+w placed in t's frame
 // with their current relative poses. q's points are registered against it point-to-plane,
-// coarse to fine (surfel maps of decreasing voxel size, backend/surfel_icp.hpp), starting
+// coarse to fine (surfel maps of decreasing voxel size, backend/surfel_icp.hpp; without gravity
+// a finer last one, no_gravity_final_voxel_m), starting
 // from the current estimate T_t_q; a degenerate match (could slide) is rejected. Accepted only when
 // the fine stage converged, the inlier ratio (share of q's points with a submap point within
 // inlier_distance_m) and the overlap (share within overlap_distance_m) pass, and the correction to
