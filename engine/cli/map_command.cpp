@@ -6,8 +6,9 @@
 // embedded pipeline runs online: odometry (sonar: constant-velocity prior; fusion: VIO prior),
 // loop closure and the pose graph over keyframes, the volume in keyframe submaps that follow the
 // optimised keyframes at the end (so walls are never doubled). Writes trajectory.tum
-// (optimised), odometry.tum, keyframes.csv (optimised), loops.csv, mesh.ply, map.vdb and
-// report.json; with --origin also mesh.georef.json (engine/georef.hpp); then the pictures of
+// (optimised), odometry.tum, keyframes.csv (optimised), loops.csv, mesh.ply, map.vdb,
+// odometry_config.yaml (the odometry's settings, for --config) and report.json; with --origin
+// also mesh.georef.json (engine/georef.hpp); then the pictures of
 // `sonarmap render` (render_*.png) unless --no-render. A FILE.sonar recording is first
 // converted into DIR/dataset (as `sonarmap convert` does), which is then mapped.
 #include <chrono>
