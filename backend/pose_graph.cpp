@@ -59,6 +59,25 @@ class DepthError {
     double z_m_, sigma_m_;
 };
 
+// r = (R^T e_z - u) / sigma on a node's rotation.
+class TiltError {
+  public:
+    TiltError(const Eigen::Vector3d& up, double sigma_rad) : up_(up), sigma_rad_(sigma_rad) {}
+    template <typename T>
+    bool operator()(const T* q_ptr, T* residual_ptr) const {
+        const Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+        const Eigen::Matrix<T, 3, 1> up_estimated =
+            q.conjugate() * Eigen::Matrix<T, 3, 1>(T(0), T(0), T(1));
+        Eigen::Map<Eigen::Matrix<T, 3, 1>> residual(residual_ptr);
+        residual = (up_estimated - up_.template cast<T>()) / T(sigma_rad_);
+        return true;
+    }
+
+  private:
+    Eigen::Vector3d up_;
+    double sigma_rad_;
+};
+
 struct Node {
     std::array<double, 3> p;
     std::array<double, 4> q;  // Eigen order: x, y, z, w
@@ -73,6 +92,12 @@ struct Edge {
 struct DepthFactor {
     int id;
     double z_m, sigma_m;
+};
+
+struct TiltFactor {
+    int id;
+    Eigen::Vector3d up;
+    double sigma_rad;
 };
 
 Status CheckInformation(const Matrix6d& information, Matrix6d* sqrt_information) {
@@ -103,6 +128,7 @@ struct PoseGraph::Impl {
     std::vector<Edge> odometry;
     std::vector<Edge> loops;
     std::vector<DepthFactor> depth;
+    std::vector<TiltFactor> tilt;
 
     bool Valid(int id) const { return id >= 0 && id < static_cast<int>(nodes.size()); }
     Status AddEdge(int a, int b, const Eigen::Isometry3d& T_a_b, const Matrix6d& information,
@@ -168,6 +194,15 @@ Status PoseGraph::AddDepthFactor(int id, double z_world_m, double sigma_m) {
     return Status::Ok();
 }
 
+Status PoseGraph::AddTiltFactor(int id, const Eigen::Vector3d& up_in_node, double sigma_rad) {
+    if (!impl_->Valid(id)) return InvalidArgument("tilt factor on a missing node");
+    if (!up_in_node.allFinite() || !(up_in_node.norm() > 0.5) || !(sigma_rad > 0.0)) {
+        return InvalidArgument("tilt factor needs a finite unit up vector and a positive sigma");
+    }
+    impl_->tilt.push_back({id, up_in_node.normalized(), sigma_rad});
+    return Status::Ok();
+}
+
 size_t PoseGraph::LoopEdgeCount() const { return impl_->loops.size(); }
 
 double PoseGraph::LoopResidualSigmas(size_t loop_index) const {
@@ -216,6 +251,11 @@ Result<PoseGraphSummary> PoseGraph::Optimize(const PoseGraphOptions& options) {
             problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DepthError, 1, 3>(
                                          new DepthError(factor.z_m, factor.sigma_m)),
                                      nullptr, impl_->nodes[factor.id].p.data());
+        }
+        for (const TiltFactor& factor : impl_->tilt) {
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TiltError, 3, 4>(
+                                         new TiltError(factor.up, factor.sigma_rad)),
+                                     nullptr, impl_->nodes[factor.id].q.data());
         }
         for (Node& node : impl_->nodes) {
             if (problem.HasParameterBlock(node.q.data())) {

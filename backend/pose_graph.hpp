@@ -9,6 +9,8 @@
 // is diagonal.) Loop edges carry a robust loss so a wrong loop is down-weighted: Huber first
 // (convex, so a good loop far off after a long drift still pulls), then Cauchy from there.
 // Depth factor on node i:  r = (z_i - z_measured) / sigma_z.
+// Tilt factor on node i:   r = (R_i^T e_z - u_measured) / sigma   (3 residuals; u a unit
+// vector: the world's up in the node's frame, from gravity; yaw about e_z leaves it unchanged)
 // Quaternions are stored Eigen-style (x, y, z, w) on Ceres' EigenQuaternionManifold.
 #pragma once
 
@@ -63,6 +65,9 @@ class PoseGraph {
                                      const Matrix6d& information);
     // z_world of node `id` measured with standard deviation sigma_m (pressure depth).
     [[nodiscard]] Status AddDepthFactor(int id, double z_world_m, double sigma_m);
+    // The world's up measured in node `id`'s frame (unit length; normalised here), standard
+    // deviation sigma_rad of its direction (roll and pitch from gravity).
+    [[nodiscard]] Status AddTiltFactor(int id, const Eigen::Vector3d& up_in_node, double sigma_rad);
     size_t LoopEdgeCount() const;
 
     [[nodiscard]] Result<PoseGraphSummary> Optimize(const PoseGraphOptions& options);

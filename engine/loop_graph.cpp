@@ -31,6 +31,8 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
             "negative)";
     } else if (!(loop_sigma_m > 0.0) || !(loop_sigma_deg > 0.0) || !(depth_sigma_m > 0.0)) {
         problem = "pose graph: loop and depth sigmas must be positive";
+    } else if (!(tilt_sigma_deg >= 0.0) || !std::isfinite(tilt_sigma_deg)) {
+        problem = "pose graph: tilt_sigma_deg must be finite and not negative";
     }
     if (why != nullptr) *why = problem;
     return problem.empty();
@@ -111,6 +113,12 @@ Result<KeyframeUpdate> LoopGraph::AddKeyframe(const std::vector<frontend::Keyfra
     if (s.config.depth_factors && z_world_depth_m) {
         SONARMAP_RETURN_IF_ERROR(
             s.graph.AddDepthFactor(id, *z_world_depth_m, s.config.depth_sigma_m));
+    }
+    if (s.config.tilt_sigma_deg > 0.0 && s.config.loops.gravity_aligned_keyframes &&
+        keyframe.unaided_scans <= 0) {
+        SONARMAP_RETURN_IF_ERROR(
+            s.graph.AddTiltFactor(id, keyframe.T_world_sonar.linear().transpose().col(2),
+                                  s.config.tilt_sigma_deg * kDegToRad));
     }
     KeyframeUpdate update;
     update.keyframe = id;

@@ -13,6 +13,7 @@
 // Loop edges: the ICP Hessian's information (or loop_sigma_m / loop_sigma_deg) under the pose
 // graph's robust loss.
 // Depth factors (optional) on each keyframe: z = z_surface - depth(t), depth_sigma_m.
+// Tilt factors (gravity-aligned keyframes): R_k^T e_z = the odometry keyframe's, tilt_sigma_deg.
 // Scan poses: with C_k = T_opt,k T_odo,k^-1 the correction of keyframe k, a scan at time t
 // between keyframes a and b gets T(t) = Interp(C_a, C_b, (t - t_a) / (t_b - t_a)) T_odo(t);
 // before the first keyframe C_0, after the last one C_last.
@@ -50,6 +51,15 @@ struct LoopGraphConfig {
     double loop_sigma_deg = 3.0;  // verification fixes roll about a tunnel axis poorly
     bool depth_factors = false;
     double depth_sigma_m = 0.03;  // the sensor's 2 cm noise and some margin
+    // Tilt factors: when the keyframes' roll and pitch come from gravity
+    // (loops.gravity_aligned_keyframes, `--mode fusion`), each keyframe whose edge no VIO gap
+    // interrupted keeps the odometry's up direction with this sigma (0: none). The fusion
+    // odometry's tilt is good to ~0.03 deg rms (cavern_s1); without the factors the graph,
+    // whose rotation sigmas are isotropic, met loops and depth partly by tilting the keyframes
+    // (0.07 deg rms). Fusion PGO, seed 1, 0 -> 0.02: cave700 z RMSE 0.038 -> 0.011 m, container
+    // ATE 0.177 -> 0.104 m, cavern mesh 0.0153 -> 0.0144 m; false loops cave 0 -> 0, cavern
+    // 0 -> 0, pier 0 -> 1, container 7 -> 6 (docs/benchmarks.md, "Session 16").
+    double tilt_sigma_deg = 0.02;
 
     // Also checks that loops.min_keyframe_gap exceeds loops.submap_window: a target's submap
     // (t - w .. t + w) must be complete when the query keyframe arrives.

@@ -155,6 +155,7 @@ const std::pair<const char*, double LoopGraphConfig::*> kGraphReals[] = {
     {"loop_sigma_m", &LoopGraphConfig::loop_sigma_m},
     {"loop_sigma_deg", &LoopGraphConfig::loop_sigma_deg},
     {"depth_sigma_m", &LoopGraphConfig::depth_sigma_m},
+    {"tilt_sigma_deg", &LoopGraphConfig::tilt_sigma_deg},
 };
 const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"search_radius_m", &LoopConfig::search_radius_m},

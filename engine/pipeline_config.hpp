@@ -81,7 +81,7 @@ const char* MapModeName(MapMode mode);
 //           odometry_sigma_deg_per_m: 0.1, odometry_sigma_m_per_unaided: 0,
 //           odometry_sigma_deg_per_unaided: 0, loop_information_from_icp: true,
 //           loop_sigma_m: 0.05, loop_sigma_deg: 3.0, depth_sigma_m: 0.03,
-//           loop_closure: {...}}
+//           tilt_sigma_deg: 0.02, loop_closure: {...}}
 //     loop_closure holds backend::LoopClosureConfig's fields by their names (defaults and
 //     meaning there), e.g. {search_radius_m: 8, min_keyframe_gap: 30, min_time_gap_s: 60,
 //     submap_window: 10, voxel_sizes_m: [0.5, 0.25], min_inlier_ratio: 0.6,

@@ -148,6 +148,58 @@ TEST(PoseGraphTest, DepthFactorsPullZ) {
     EXPECT_LT(std::abs(graph.NodePose(49).translation().z()), 0.1);
 }
 
+// The angle between the world's up seen from a node and from the truth, degrees.
+double TiltErrorDeg(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
+    const Eigen::Vector3d a = estimate.linear().transpose().col(2);
+    const Eigen::Vector3d b = truth.linear().transpose().col(2);
+    return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
+}
+
+TEST(PoseGraphTest, TiltFactorsKeepGravityWhileALoopRemovesDrift) {
+    // A sonar pitched 30 deg down circles level; its odometry sinks 1 cm a step, with the
+    // rotations right (the tilt held by gravity, as `--mode fusion`'s), so every node's up is
+    // the true one. The loop's correction then also tilts the nodes (climbing by pitching is
+    // cheap under the rotation sigma); tilt factors at the odometry's up keep them level.
+    auto truth = Circle(60);
+    const Eigen::Matrix3d pitch =
+        Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    for (Eigen::Isometry3d& T : truth) T.linear() = T.linear() * pitch;
+    const Matrix6d info = InformationFromSigmas(0.05, 0.01);
+    const auto solve = [&](bool tilt, PoseGraph* graph) {
+        std::vector<Eigen::Isometry3d> chained;
+        for (size_t i = 0; i < truth.size(); ++i) {
+            chained.push_back(truth[i]);
+            chained.back().translation().z() -= 0.01 * static_cast<double>(i);
+            const int id = graph->AddNode(chained.back());
+            if (i > 0) {
+                ASSERT_TRUE(
+                    graph->AddOdometryEdge(id - 1, id, chained[i - 1].inverse() * chained[i], info)
+                        .ok());
+            }
+            if (tilt) {
+                ASSERT_TRUE(graph
+                                ->AddTiltFactor(id, chained[i].linear().transpose().col(2),
+                                                0.02 * M_PI / 180.0)
+                                .ok());
+            }
+        }
+        ASSERT_TRUE(graph->AddLoopEdge(59, 0, truth[59].inverse() * truth[0], info).ok());
+        ASSERT_TRUE(graph->Optimize({}).ok());
+    };
+    PoseGraph plain, held;
+    solve(false, &plain);
+    solve(true, &held);
+    double tilt_plain = 0.0, tilt_held = 0.0;
+    for (int i = 0; i < 60; ++i) {
+        tilt_plain = std::max(tilt_plain, TiltErrorDeg(plain.NodePose(i), truth[i]));
+        tilt_held = std::max(tilt_held, TiltErrorDeg(held.NodePose(i), truth[i]));
+    }
+    EXPECT_GT(tilt_plain, 0.1);
+    EXPECT_LT(tilt_held, tilt_plain / 10.0) << tilt_plain << " -> " << tilt_held;
+    // The sinking is removed by moving the nodes, not by tilting them (0.08 -> 0.01 m here).
+    EXPECT_LT(MaxError(held, truth), MaxError(plain, truth) / 2.0);
+}
+
 TEST(PoseGraphTest, BadEdgesAreErrors) {
     PoseGraph graph;
     graph.AddNode(Eigen::Isometry3d::Identity());
@@ -168,6 +220,10 @@ TEST(PoseGraphTest, BadEdgesAreErrors) {
     EXPECT_FALSE(graph.AddLoopEdge(0, 1, nan_pose, info).ok());
     EXPECT_FALSE(graph.AddDepthFactor(0, std::nan(""), 0.1).ok());
     EXPECT_FALSE(graph.AddDepthFactor(0, 1.0, 0.0).ok());
+    EXPECT_FALSE(graph.AddTiltFactor(0, Eigen::Vector3d(0.0, 0.0, std::nan("")), 0.1).ok());
+    EXPECT_FALSE(graph.AddTiltFactor(0, Eigen::Vector3d::Zero(), 0.1).ok());
+    EXPECT_FALSE(graph.AddTiltFactor(0, Eigen::Vector3d::UnitZ(), 0.0).ok());
+    EXPECT_FALSE(graph.AddTiltFactor(7, Eigen::Vector3d::UnitZ(), 0.1).ok());
     EXPECT_EQ(graph.LoopEdgeCount(), 0u);
 }
 

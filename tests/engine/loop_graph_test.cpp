@@ -120,6 +120,45 @@ TEST(LoopGraphUnaidedTest, AnEdgeAcrossUnaidedScansTakesTheCorrection) {
     EXPECT_LT(SecondKeyframeZ(10, 0.03), -0.48);        // 0.33 m: the depth wins there
 }
 
+// Ten keyframes 1 m apart along x, level in the odometry; the depth sensor says the path sinks
+// 5 cm a metre. The graph meets the depth partly by pitching the keyframes (cheap under the
+// 0.2 deg + 0.1 deg/m rotation sigma); a gravity-aligned keyframe's tilt factor holds its
+// pitch (LoopGraphConfig::tilt_sigma_deg). Returns the largest tilt after the optimisation, deg.
+double LargestTiltDeg(double tilt_sigma_deg, bool gravity_aligned, int unaided_scans) {
+    LoopGraphConfig config;
+    config.loops_enabled = false;
+    config.depth_factors = true;
+    config.tilt_sigma_deg = tilt_sigma_deg;
+    config.loops.gravity_aligned_keyframes = gravity_aligned;
+    Result<LoopGraph> graph = LoopGraph::Create(config);
+    EXPECT_TRUE(graph.ok()) << graph.status().ToString();
+    std::vector<frontend::Keyframe> keyframes;
+    for (int k = 0; k < 10; ++k) {
+        frontend::Keyframe keyframe;
+        keyframe.scan_index = 10 * k;
+        keyframe.stamp_s = 2.0 * k;
+        keyframe.T_world_sonar.translation() = Eigen::Vector3d(k, 0.0, 0.0);
+        keyframe.unaided_scans = k > 0 ? unaided_scans : 0;
+        keyframes.push_back(keyframe);
+        EXPECT_TRUE(graph->AddKeyframe(keyframes, -0.05 * k).ok());
+    }
+    EXPECT_TRUE(graph->Optimize().ok());
+    double largest = 0.0;
+    for (const Eigen::Isometry3d& T : graph->T_world_keyframe()) {
+        const Eigen::Vector3d up = T.linear().transpose().col(2);
+        largest = std::max(largest, std::acos(std::min(1.0, up.z())) * 180.0 / M_PI);
+    }
+    return largest;
+}
+
+TEST(LoopGraphTiltTest, GravityAlignedKeyframesKeepTheirTilt) {
+    const double free_tilt = LargestTiltDeg(0.0, true, 0);
+    EXPECT_GT(free_tilt, 0.2);                             // the graph pitches the path down
+    EXPECT_LT(LargestTiltDeg(0.02, true, 0), 0.02);        // held at the odometry's
+    EXPECT_EQ(LargestTiltDeg(0.02, false, 0), free_tilt);  // sonar-only: no gravity, no factor
+    EXPECT_EQ(LargestTiltDeg(0.02, true, 3), free_tilt);   // keyframes after VIO gaps: none
+}
+
 // A folder of config files for one test, removed at its end.
 class ConfigFiles {
   public:
@@ -242,7 +281,7 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
     for (const auto& [key, value] : defaults["loop_closure"].items()) {
         keys.emplace_back("loop_closure", key);
     }
-    EXPECT_EQ(keys.size(), 10u + 24u) << "every graph and loop closure setting is reported";
+    EXPECT_EQ(keys.size(), 11u + 24u) << "every graph and loop closure setting is reported";
     for (const auto& [section, key] : keys) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
