@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -85,6 +87,13 @@ TEST(LoopGraphConfigTest, BadConfigurationsAreErrors) {
     config.loops.min_keyframe_gap = 5;  // not above the submap window of 10
     const auto status = CloseLoops(empty, nullptr, 0.0, config).status();
     EXPECT_NE(status.message().find("min_keyframe_gap"), std::string::npos);
+    for (double bad : {-0.01, std::numeric_limits<double>::infinity(), std::nan("")}) {
+        LoopGraphConfig tilt;
+        tilt.tilt_sigma_deg = bad;
+        const auto graph = LoopGraph::Create(tilt);
+        ASSERT_FALSE(graph.ok()) << bad;
+        EXPECT_NE(graph.status().message().find("tilt_sigma_deg"), std::string::npos);
+    }
 }
 
 // Three keyframes 1 m apart along x, level in the odometry; the depth sensor puts the second
