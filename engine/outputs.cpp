@@ -1,6 +1,10 @@
 #include "engine/outputs.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "io/csv.hpp"
 
@@ -18,6 +22,20 @@ void AppendPose(const Eigen::Isometry3d& T, std::vector<std::string>* row) {
     Eigen::Quaterniond q(T.rotation());
     if (q.w() < 0.0) q.coeffs() *= -1.0;
     for (double v : {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}) row->push_back(Num(v));
+}
+
+// The largest standard deviations of a verified loop's translation (m) and rotation (deg):
+// the square roots of the largest eigenvalues of the two diagonal blocks of the covariance,
+// the inverse of its information. Empty for a candidate never registered.
+std::pair<std::string, std::string> LoopSigmas(const backend::LoopCandidate& c) {
+    if (c.iterations <= 0) return {"", ""};
+    const Eigen::Matrix<double, 6, 6> covariance = c.information.inverse();
+    const auto largest = [](const Eigen::Matrix3d& block) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(block, Eigen::EigenvaluesOnly);
+        return std::sqrt(std::max(0.0, solver.eigenvalues()(2)));
+    };
+    return {Num(largest(covariance.topLeftCorner<3, 3>())),
+            Num(largest(covariance.bottomRightCorner<3, 3>()) * 180.0 / M_PI)};
 }
 
 }  // namespace
@@ -59,12 +77,16 @@ Status WriteLoopsCsv(const std::string& path, const std::vector<frontend::Keyfra
                                         Num(c.constraint_ratio),
                                         std::to_string(c.iterations)};
         AppendPose(c.T_target_query, &row);
+        const auto [sigma_m, sigma_deg] = LoopSigmas(c);
+        row.push_back(sigma_m);
+        row.push_back(sigma_deg);
         rows.push_back(std::move(row));
     }
     return io::WriteCsv(path,
-                        {"query", "target", "query_scan", "target_scan", "distance_m", "accepted",
-                         "reason", "inlier_ratio", "overlap", "constraint_ratio", "iterations",
-                         "tx", "ty", "tz", "qx", "qy", "qz", "qw"},
+                        {"query",      "target", "query_scan",   "target_scan", "distance_m",
+                         "accepted",   "reason", "inlier_ratio", "overlap",     "constraint_ratio",
+                         "iterations", "tx",     "ty",           "tz",          "qx",
+                         "qy",         "qz",     "qw",           "sigma_m",     "sigma_deg"},
                         rows);
 }
 

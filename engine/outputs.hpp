@@ -18,7 +18,9 @@ namespace sonarmap::engine {
                                        const std::vector<Eigen::Isometry3d>& T_world_keyframe = {});
 
 // query,target,query_scan,target_scan,distance_m,accepted,reason,inlier_ratio,overlap,
-// constraint_ratio,iterations,tx,ty,tz,qx,qy,qz,qw (the verified T_target_query).
+// constraint_ratio,iterations,tx,ty,tz,qx,qy,qz,qw (the verified T_target_query),sigma_m,
+// sigma_deg (the loop edge's largest standard deviations in translation and rotation, from the
+// inverse of its information; empty when the candidate was never registered).
 [[nodiscard]] Status WriteLoopsCsv(const std::string& path,
                                    const std::vector<frontend::Keyframe>& keyframes,
                                    const std::vector<backend::LoopCandidate>& candidates);
