@@ -45,7 +45,11 @@ struct MapArgs {
     std::string origin;       // LAT,LON,ALT of world (0, 0, 0); empty: not georeferenced
     std::string heading_deg;  // of world +x, clockwise from north; empty: unknown
     bool no_render = false;
-    int volume_stride = 1;  // engine::PipelineConfig::volume_scan_stride
+    // engine::PipelineConfig::volume_scan_stride (the library's default is 1: online, each scan
+    // is fused as it comes). Fusion PGO, seed 1, stride 1 -> 3: cave700 225 -> 123 s (9.5x ->
+    // 17.4x real time), mesh 0.0662 -> 0.0669 m; cavern mesh 0.0144 -> 0.0145 m; pier 0.0342
+    // -> 0.0323 m; container 0.0401 -> 0.0415 m (docs/benchmarks.md, "Session 17").
+    int volume_stride = 3;
 };
 
 int Fail(const Status& status) {
@@ -176,7 +180,7 @@ void AddMapCommand(CLI::App& app, CommandList* commands) {
     sub->add_flag("--no-loops", args->no_loops, "Odometry and graph without loop closure");
     sub->add_flag("--no-volume", args->no_volume, "Trajectory only: no mesh or map");
     sub->add_option("--volume-stride", args->volume_stride,
-                    "Fuse each keyframe and every N-th scan after it into the volume (1 = all)")
+                    "Fuse each keyframe and every N-th scan after it into the volume (1 = every scan)")
         ->check(CLI::Range(1, 1000000).description("an integer from 1 to 1000000"))
         ->capture_default_str();
     AddGeoOriginOptions(sub, &args->origin, &args->heading_deg);

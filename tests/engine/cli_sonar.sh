@@ -57,6 +57,8 @@ timeout 300 "$sonarmap" map "$ship" --out "$work/map" --quiet --no-render >/dev/
 [ -f "$work/map/dataset/dataset.yaml" ] || fail "map: no OUT/dataset"
 [ "$(grep -vc '^#' "$work/map/trajectory.tum")" -eq 6 ] || fail "map: not 6 poses"
 [ -s "$work/map/mesh.ply" ] || fail "map: no mesh"
+grep -q '"scan_stride": 3' "$work/map/report.json" ||
+    fail "map: the volume does not fuse every 3rd scan by default: $(grep scan_stride "$work/map/report.json")"
 python3 - "$work/map/mesh.ply" <<'PY' || fail "map: the mesh has no faces"
 import sys
 with open(sys.argv[1], 'rb') as f:
