@@ -179,8 +179,9 @@ void AddMapCommand(CLI::App& app, CommandList* commands) {
         ->capture_default_str();
     sub->add_flag("--no-loops", args->no_loops, "Odometry and graph without loop closure");
     sub->add_flag("--no-volume", args->no_volume, "Trajectory only: no mesh or map");
-    sub->add_option("--volume-stride", args->volume_stride,
-                    "Fuse each keyframe and every N-th scan after it into the volume (1 = every scan)")
+    sub->add_option(
+           "--volume-stride", args->volume_stride,
+           "Fuse each keyframe and every N-th scan after it into the volume (1 = every scan)")
         ->check(CLI::Range(1, 1000000).description("an integer from 1 to 1000000"))
         ->capture_default_str();
     AddGeoOriginOptions(sub, &args->origin, &args->heading_deg);
