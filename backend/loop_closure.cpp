@@ -70,6 +70,10 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
     }
     if (max_candidates < 1) problem = "max_candidates must be at least 1";
     if (region_keyframes < 0) problem = "region_keyframes must not be negative";
+    if (dense_region_keyframes < 0) problem = "dense_region_keyframes must not be negative";
+    if (!(dense_max_inconsistency_m > 0.0) || !(dense_max_inconsistency_deg > 0.0)) {
+        problem = "dense_max_inconsistency_m and dense_max_inconsistency_deg must be positive";
+    }
     if (!(min_constraint_ratio >= 0.0 && min_constraint_ratio <= 1.0)) {
         problem = "min_constraint_ratio must be in [0, 1]";
     }
@@ -91,10 +95,9 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
     return problem.empty();
 }
 
-bool LoopCloser::InAcceptedRegion(int query, int target) const {
+bool LoopCloser::InAcceptedRegion(int query, int target, int region) const {
     const auto near = [&](int q, int t) {
-        return std::abs(q - query) <= config_.region_keyframes &&
-               std::abs(t - target) <= config_.region_keyframes;
+        return std::abs(q - query) <= region && std::abs(t - target) <= region;
     };
     for (const AcceptedLoop& loop : accepted_) {
         if (near(loop.query, loop.target)) return true;
@@ -255,6 +258,30 @@ std::string LoopCloser::Inconsistency(const LoopCandidate& candidate,
     return text.str();
 }
 
+std::string LoopCloser::DenseDisagreement(
+    const LoopCandidate& candidate, const std::vector<Eigen::Isometry3d>& T_world_keyframe) const {
+    const AcceptedLoop loop{candidate.query, candidate.target, candidate.T_target_query};
+    LoopDisagreement closest{std::numeric_limits<double>::infinity(), 0.0};
+    for (const AcceptedLoop& other : accepted_) {
+        if (std::abs(other.query - loop.query) > config_.region_keyframes ||
+            std::abs(other.target - loop.target) > config_.region_keyframes) {
+            continue;
+        }
+        const LoopDisagreement d = Disagreement(loop, other, T_world_keyframe);
+        if (d.translation_m <= config_.dense_max_inconsistency_m &&
+            d.rotation_deg <= config_.dense_max_inconsistency_deg) {
+            return "";
+        }
+        if (d.translation_m < closest.translation_m) closest = d;
+    }
+    std::ostringstream text;
+    text.precision(3);
+    text << "a second loop of its region must agree to " << config_.dense_max_inconsistency_m
+         << " m, " << config_.dense_max_inconsistency_deg << " deg: nearest off by "
+         << closest.translation_m << " m, " << closest.rotation_deg << " deg";
+    return text.str();
+}
+
 std::vector<LoopCandidate> LoopCloser::Process(
     const std::vector<frontend::Keyframe>& keyframes,
     const std::vector<Eigen::Isometry3d>& T_world_keyframe,
@@ -270,12 +297,24 @@ std::vector<LoopCandidate> LoopCloser::Process(
     std::vector<LoopCandidate> tried;
     for (const auto& [distance, target] : nearby) {
         if (static_cast<int>(tried.size()) >= config_.max_candidates) break;
-        if (InAcceptedRegion(query, target)) break;  // this region is closed already
+        const bool densifying =
+            Densifies() && !InAcceptedRegion(query, target, config_.dense_region_keyframes);
+        if (!densifying && InAcceptedRegion(query, target, config_.region_keyframes)) {
+            break;  // this region is closed already
+        }
+        const bool dense = densifying && InAcceptedRegion(query, target, config_.region_keyframes);
         const auto verify_start = std::chrono::steady_clock::now();
         LoopCandidate candidate =
             Verify(keyframes, T_world_keyframe, path_length_m[query] - path_length_m[target], query,
                    target);
         std::vector<LoopCandidate> released;
+        if (candidate.accepted && dense) {
+            const std::string why = DenseDisagreement(candidate, T_world_keyframe);
+            if (!why.empty()) {
+                candidate.accepted = false;
+                candidate.reason = why;
+            }
+        }
         if (candidate.accepted) {
             int neighbours = 0;
             const std::string why = Inconsistency(candidate, T_world_keyframe, &neighbours);

@@ -4,7 +4,10 @@
 // current position estimate lies within search_radius_m, that are at least min_keyframe_gap
 // keyframes and min_time_gap_s seconds older, nearest first. A pair close (within
 // region_keyframes at both ends) to an already accepted loop is not tried again: at most one
-// loop per region.
+// loop per region. With gravity (fusion) a region may hold more (dense_region_keyframes): a
+// candidate outside the small region of every accepted loop but inside the large region of one
+// is tried, and kept only when it agrees with a loop of that region to
+// dense_max_inconsistency_m / _deg by Eq. (C).
 //
 // Verification: the target's submap is the points of keyframes t-w..t+w placed in t's frame
 // with their current relative poses. q's points are registered against it point-to-plane,
@@ -44,7 +47,18 @@ struct LoopClosureConfig {
     double min_time_gap_s = 60.0;  // and at least this much older
     int max_candidates = 3;        // nearest first, per query keyframe
     int region_keyframes = 5;      // one accepted loop per (q +- r, t +- r) region
-    int submap_window = 10;        // w: the submap holds keyframes t-w .. t+w
+    // Densified regions (header; gravity_aligned_keyframes only, 0 or >= region_keyframes: off):
+    // more loops per revisit where they agree closely. Two true fusion loops of one region
+    // (seed 1, region 2) disagree by a median 0.037 m / 0.11 deg on the cavern (90 %: 0.084 m /
+    // 0.28 deg) and 0.051 m / 0.12 deg on cave700, but 0.10 m / 0.91 deg on the pier and
+    // 0.16 m / 0.53 deg on the container, so mainly precise revisits get denser. Fusion PGO,
+    // seed 1, off -> on: cavern 26 -> 44 loops, 0 false, mesh 0.0145 -> 0.0128 m; cave700 56
+    // -> 110, 0 false; container 17 -> 23, 6 -> 5 false; pier 15 -> 22, 1 -> 1 false
+    // (docs/benchmarks.md, "Session 17"). Sonar-only loops are ~1 deg off in roll: off there.
+    int dense_region_keyframes = 2;
+    double dense_max_inconsistency_m = 0.1;
+    double dense_max_inconsistency_deg = 0.3;
+    int submap_window = 10;  // w: the submap holds keyframes t-w .. t+w
     // Coarse-to-fine surfel voxel sizes of the submap (m): the first tolerates ~1 m of drift.
     std::vector<double> voxel_sizes_m = {0.5, 0.25};
     // Without gravity_aligned_keyframes (sonar-only odometry) one more stage at this size ends
@@ -173,7 +187,17 @@ class LoopCloser {
     const std::vector<LoopCandidate>& held() const { return held_; }
 
   private:
-    bool InAcceptedRegion(int query, int target) const;
+    // Whether (query, target) lies within `region` keyframes at both ends of an accepted (or
+    // held) loop.
+    bool InAcceptedRegion(int query, int target, int region) const;
+    bool Densifies() const {
+        return config_.gravity_aligned_keyframes && config_.dense_region_keyframes > 0 &&
+               config_.dense_region_keyframes < config_.region_keyframes;
+    }
+    // Empty when the densifying `candidate` agrees with an accepted loop of its region to the
+    // dense tolerances, else why not.
+    std::string DenseDisagreement(const LoopCandidate& candidate,
+                                  const std::vector<Eigen::Isometry3d>& T_world_keyframe) const;
     bool HoldsLoneLoops() const {
         return config_.hold_lone_loops_without_gravity && !config_.gravity_aligned_keyframes &&
                config_.consistency_keyframes > 0;

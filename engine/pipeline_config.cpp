@@ -171,6 +171,8 @@ const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"gravity_weight", &LoopConfig::gravity_weight},
     {"max_inconsistency_m", &LoopConfig::max_inconsistency_m},
     {"max_inconsistency_deg", &LoopConfig::max_inconsistency_deg},
+    {"dense_max_inconsistency_m", &LoopConfig::dense_max_inconsistency_m},
+    {"dense_max_inconsistency_deg", &LoopConfig::dense_max_inconsistency_deg},
     {"effective_points", &LoopConfig::effective_points},
     {"no_gravity_final_voxel_m", &LoopConfig::no_gravity_final_voxel_m},
 };
@@ -178,6 +180,7 @@ const std::pair<const char*, int LoopConfig::*> kLoopIntegers[] = {
     {"min_keyframe_gap", &LoopConfig::min_keyframe_gap},
     {"max_candidates", &LoopConfig::max_candidates},
     {"region_keyframes", &LoopConfig::region_keyframes},
+    {"dense_region_keyframes", &LoopConfig::dense_region_keyframes},
     {"submap_window", &LoopConfig::submap_window},
     {"max_iterations", &LoopConfig::max_iterations},
     {"consistency_keyframes", &LoopConfig::consistency_keyframes},

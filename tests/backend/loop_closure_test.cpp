@@ -259,6 +259,66 @@ TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
     EXPECT_TRUE(closer.Process(keyframes, estimate, path, 19).empty());
 }
 
+// With gravity a region holds more loops where they agree closely (dense_region_keyframes).
+// Inbound keyframes 0.7 m apart, estimates = truth, loops 5 keyframes back along the tunnel:
+// - after the loop of keyframe 19, keyframe 18 (within 2) is not tried, and keyframe 14 (5 away,
+//   within the region) is, and kept: it agrees with 19's to 0.084 m / 0.07 deg;
+// - had 19's loop been 0.3 m off, the same match would be rejected;
+// - after 20's loop, every match of keyframe 17 disagrees with it; one of them passes every
+//   other test but is 0.53 m / 4 deg off the truth: a false loop the rule keeps out;
+// - with densifying off the region stays closed.
+TEST_F(LoopClosureTest, WithGravityARegionTakesASecondLoopThatAgreesClosely) {
+    const Inbound in = RenderInboundWithPath();
+    const auto& [keyframes, estimate, path] = std::tie(in.keyframes, in.estimate, in.path_m);
+    LoopClosureConfig config;
+    config.min_keyframe_gap = 5;
+    config.min_time_gap_s = 0.0;
+    config.gravity_aligned_keyframes = true;
+    const auto accepted = [](const std::vector<LoopCandidate>& tried) {
+        return std::count_if(tried.begin(), tried.end(),
+                             [](const LoopCandidate& c) { return c.accepted; });
+    };
+
+    LoopCloser closer(config);
+    const auto first = closer.Process(keyframes, estimate, path, 19);
+    ASSERT_FALSE(first.empty());
+    ASSERT_TRUE(first.back().accepted) << first.back().reason;
+    EXPECT_TRUE(closer.Process(keyframes, estimate, path, 18).empty());
+    const auto second = closer.Process(keyframes, estimate, path, 14);
+    ASSERT_FALSE(second.empty());
+    EXPECT_TRUE(second.back().accepted) << second.back().reason;
+
+    LoopCloser misled(config);
+    Eigen::Isometry3d off = first.back().T_target_query;
+    off.translation() += off.linear() * Eigen::Vector3d(0.0, 0.3, 0.0);
+    misled.Remember({19, first.back().target, off});
+    const auto rejected = misled.Process(keyframes, estimate, path, 14);
+    ASSERT_FALSE(rejected.empty());
+    EXPECT_EQ(accepted(rejected), 0);
+    EXPECT_NE(rejected.front().reason.find("a second loop of its region must agree"),
+              std::string::npos)
+        << rejected.front().reason;
+
+    LoopCloser after20(config);
+    ASSERT_EQ(accepted(after20.Process(keyframes, estimate, path, 20)), 1);
+    const auto seventeen = after20.Process(keyframes, estimate, path, 17);
+    EXPECT_EQ(accepted(seventeen), 0);
+    bool kept_out = false;
+    for (const LoopCandidate& c : seventeen) {
+        if (c.reason.find("a second loop of its region") == std::string::npos) continue;
+        const Eigen::Isometry3d e =
+            (estimate[c.target].inverse() * estimate[c.query]).inverse() * c.T_target_query;
+        kept_out |= e.translation().norm() > 0.5 ||
+                    Eigen::AngleAxisd(e.linear()).angle() * 180.0 / M_PI > 2.0;
+    }
+    EXPECT_TRUE(kept_out) << "no false match among those the rule rejected";
+
+    config.dense_region_keyframes = 0;
+    LoopCloser sparse(config);
+    ASSERT_EQ(accepted(sparse.Process(keyframes, estimate, path, 19)), 1);
+    EXPECT_TRUE(sparse.Process(keyframes, estimate, path, 14).empty());
+}
+
 // Without gravity a verified loop with no accepted neighbour is held; a second loop of the
 // revisit (outside its region, within consistency_keyframes) that agrees releases it.
 TEST_F(LoopClosureTest, WithoutGravityALoneLoopIsHeldUntilASecondAgrees) {

@@ -264,6 +264,10 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
                  "min_time_gap_s must be finite and not negative");
     expect_error("window.yaml", "loop_closure: {submap_window: 30}\n",
                  "min_keyframe_gap must exceed submap_window");
+    expect_error("dense_region.yaml", "loop_closure: {dense_region_keyframes: -1}\n",
+                 "dense_region_keyframes must not be negative");
+    expect_error("dense_tolerance.yaml", "loop_closure: {dense_max_inconsistency_deg: 0}\n",
+                 "dense_max_inconsistency_m and dense_max_inconsistency_deg must be positive");
 }
 
 // report.json's "config.graph" (GraphConfigJson) is a graph config: each key, changed on its
@@ -290,7 +294,7 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
     for (const auto& [key, value] : defaults["loop_closure"].items()) {
         keys.emplace_back("loop_closure", key);
     }
-    EXPECT_EQ(keys.size(), 11u + 24u) << "every graph and loop closure setting is reported";
+    EXPECT_EQ(keys.size(), 11u + 27u) << "every graph and loop closure setting is reported";
     for (const auto& [section, key] : keys) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
