@@ -228,57 +228,52 @@ LoopDisagreement Disagreement(const AcceptedLoop& loop, const AcceptedLoop& othe
     return d;
 }
 
+LoopCloser::NeighbourAgreement LoopCloser::AgreeWithNeighbours(
+    const AcceptedLoop& loop, int window, double max_m, double max_deg,
+    const std::vector<Eigen::Isometry3d>& T_world_keyframe) const {
+    NeighbourAgreement result;
+    for (const AcceptedLoop& other : accepted_) {
+        if (std::abs(other.query - loop.query) > window ||
+            std::abs(other.target - loop.target) > window) {
+            continue;
+        }
+        ++result.neighbours;
+        const LoopDisagreement d = Disagreement(loop, other, T_world_keyframe);
+        result.agrees |= d.translation_m <= max_m && d.rotation_deg <= max_deg;
+        if (d.translation_m < result.nearest.translation_m) result.nearest = d;
+    }
+    return result;
+}
+
 std::string LoopCloser::Inconsistency(const LoopCandidate& candidate,
                                       const std::vector<Eigen::Isometry3d>& T_world_keyframe,
                                       int* neighbours_out) const {
-    int neighbours = 0;
     if (neighbours_out != nullptr) *neighbours_out = 0;
     if (config_.consistency_keyframes <= 0) return "";
-    const AcceptedLoop loop{candidate.query, candidate.target, candidate.T_target_query};
-    LoopDisagreement closest{std::numeric_limits<double>::infinity(), 0.0};
-    for (const AcceptedLoop& other : accepted_) {
-        if (std::abs(other.query - loop.query) > config_.consistency_keyframes ||
-            std::abs(other.target - loop.target) > config_.consistency_keyframes) {
-            continue;
-        }
-        ++neighbours;
-        if (neighbours_out != nullptr) *neighbours_out = neighbours;
-        const LoopDisagreement d = Disagreement(loop, other, T_world_keyframe);
-        if (d.translation_m <= config_.max_inconsistency_m &&
-            d.rotation_deg <= config_.max_inconsistency_deg) {
-            return "";
-        }
-        if (d.translation_m < closest.translation_m) closest = d;
-    }
-    if (neighbours == 0) return "";
+    const NeighbourAgreement check =
+        AgreeWithNeighbours({candidate.query, candidate.target, candidate.T_target_query},
+                            config_.consistency_keyframes, config_.max_inconsistency_m,
+                            config_.max_inconsistency_deg, T_world_keyframe);
+    if (neighbours_out != nullptr) *neighbours_out = check.neighbours;
+    if (check.neighbours == 0 || check.agrees) return "";
     std::ostringstream text;
     text.precision(3);
-    text << "inconsistent with " << neighbours << " neighbouring loop(s): nearest off by "
-         << closest.translation_m << " m, " << closest.rotation_deg << " deg";
+    text << "inconsistent with " << check.neighbours << " neighbouring loop(s): nearest off by "
+         << check.nearest.translation_m << " m, " << check.nearest.rotation_deg << " deg";
     return text.str();
 }
 
 std::string LoopCloser::DenseDisagreement(
     const LoopCandidate& candidate, const std::vector<Eigen::Isometry3d>& T_world_keyframe) const {
-    const AcceptedLoop loop{candidate.query, candidate.target, candidate.T_target_query};
-    LoopDisagreement closest{std::numeric_limits<double>::infinity(), 0.0};
-    for (const AcceptedLoop& other : accepted_) {
-        if (std::abs(other.query - loop.query) > config_.region_keyframes ||
-            std::abs(other.target - loop.target) > config_.region_keyframes) {
-            continue;
-        }
-        const LoopDisagreement d = Disagreement(loop, other, T_world_keyframe);
-        if (d.translation_m <= config_.dense_max_inconsistency_m &&
-            d.rotation_deg <= config_.dense_max_inconsistency_deg) {
-            return "";
-        }
-        if (d.translation_m < closest.translation_m) closest = d;
-    }
+    const NeighbourAgreement check = AgreeWithNeighbours(
+        {candidate.query, candidate.target, candidate.T_target_query}, config_.region_keyframes,
+        config_.dense_max_inconsistency_m, config_.dense_max_inconsistency_deg, T_world_keyframe);
+    if (check.agrees) return "";
     std::ostringstream text;
     text.precision(3);
     text << "a second loop of its region must agree to " << config_.dense_max_inconsistency_m
          << " m, " << config_.dense_max_inconsistency_deg << " deg: nearest off by "
-         << closest.translation_m << " m, " << closest.rotation_deg << " deg";
+         << check.nearest.translation_m << " m, " << check.nearest.rotation_deg << " deg";
     return text.str();
 }
 

@@ -33,6 +33,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -194,6 +195,16 @@ class LoopCloser {
         return config_.gravity_aligned_keyframes && config_.dense_region_keyframes > 0 &&
                config_.dense_region_keyframes < config_.region_keyframes;
     }
+    // The accepted loops within `window` keyframes of `loop` at both ends, by Eq. (C): how
+    // many, whether one agrees to max_m and max_deg, and the nearest in translation.
+    struct NeighbourAgreement {
+        int neighbours = 0;
+        bool agrees = false;
+        LoopDisagreement nearest{std::numeric_limits<double>::infinity(), 0.0};
+    };
+    NeighbourAgreement AgreeWithNeighbours(
+        const AcceptedLoop& loop, int window, double max_m, double max_deg,
+        const std::vector<Eigen::Isometry3d>& T_world_keyframe) const;
     // Empty when the densifying `candidate` agrees with an accepted loop of its region to the
     // dense tolerances, else why not.
     std::string DenseDisagreement(const LoopCandidate& candidate,
