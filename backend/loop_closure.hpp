@@ -54,8 +54,10 @@ struct LoopClosureConfig {
     // 0.28 deg) and 0.051 m / 0.12 deg on cave700, but 0.10 m / 0.91 deg on the pier and
     // 0.16 m / 0.53 deg on the container, so mainly precise revisits get denser. Fusion PGO,
     // seed 1, off -> on: cavern 26 -> 44 loops, 0 false, mesh 0.0145 -> 0.0128 m; cave700 56
-    // -> 110, 0 false; container 17 -> 23, 6 -> 5 false; pier 15 -> 22, 1 -> 1 false
-    // (docs/benchmarks.md, "Session 17"). Sonar-only loops are ~1 deg off in roll: off there.
+    // -> 110, 0 false; container 17 -> 23, 6 -> 5 false; pier 15 -> 22, 1 -> 1 false; seed 2:
+    // cavern 0 -> 1 false (the first of its region, which the rule does not judge), container
+    // 3 -> 3 (docs/benchmarks.md, "Session 17"). Sonar-only loops are ~1 deg off in roll: off
+    // there.
     int dense_region_keyframes = 2;
     double dense_max_inconsistency_m = 0.1;
     double dense_max_inconsistency_deg = 0.3;
