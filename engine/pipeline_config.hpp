@@ -57,6 +57,8 @@ struct PipelineConfig {
     // it (always fused: its pose anchors the submap); the scans between still feed the odometry
     // and the trajectory. 1 = every scan. At 5 Hz and ~0.3 m/s consecutive scans are ~6 cm
     // apart, under a voxel, and integration is most of `sonarmap map`'s time (docs/volume.md).
+    // 1 here, as an embedded pipeline fuses scans as they come; offline runs use
+    // kOfflineVolumeScanStride.
     int volume_scan_stride = 1;
 
     // Applies the switches above to the sub-configs.
@@ -69,6 +71,13 @@ struct PipelineConfig {
 };
 
 const char* MapModeName(MapMode mode);
+
+// volume_scan_stride of the offline runs (`sonarmap map`, the benchmark harness), where the
+// volume is fused at the end and its time is most of the run's. Fusion PGO, seed 1, stride 1 ->
+// 3: cave700 225 -> 123 s (9.5x -> 17.4x real time), mesh 0.0662 -> 0.0669 m; cavern 0.0144
+// -> 0.0145 m; pier 0.0342 -> 0.0323 m; container 0.0401 -> 0.0415 m (docs/benchmarks.md,
+// "Session 17").
+inline constexpr int kOfflineVolumeScanStride = 3;
 
 // Reads a pipeline configuration file (YAML; every key optional, defaults as above):
 //   mode: sonar | fusion          depth: false       loops: true        volume: true

@@ -45,11 +45,7 @@ struct MapArgs {
     std::string origin;       // LAT,LON,ALT of world (0, 0, 0); empty: not georeferenced
     std::string heading_deg;  // of world +x, clockwise from north; empty: unknown
     bool no_render = false;
-    // engine::PipelineConfig::volume_scan_stride (the library's default is 1: online, each scan
-    // is fused as it comes). Fusion PGO, seed 1, stride 1 -> 3: cave700 225 -> 123 s (9.5x ->
-    // 17.4x real time), mesh 0.0662 -> 0.0669 m; cavern mesh 0.0144 -> 0.0145 m; pier 0.0342
-    // -> 0.0323 m; container 0.0401 -> 0.0415 m (docs/benchmarks.md, "Session 17").
-    int volume_stride = 3;
+    int volume_stride = engine::kOfflineVolumeScanStride;  // PipelineConfig::volume_scan_stride
 };
 
 int Fail(const Status& status) {
