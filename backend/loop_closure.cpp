@@ -7,7 +7,9 @@
 #include <sstream>
 
 #include "backend/surfel_icp.hpp"
+#include "frontend/preprocess.hpp"
 #include "frontend/voxel_hash_map.hpp"
+
 namespace sonarmap::backend {
 namespace {
 
@@ -47,6 +49,12 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
     if (!(search_radius_m > 0.0)) problem = "search_radius_m must be positive";
     if (min_keyframe_gap < 1) problem = "min_keyframe_gap must be at least 1";
     if (submap_window < 0) problem = "submap_window must not be negative";
+    if (query_window_keyframes < 0 || query_window_keyframes >= min_keyframe_gap) {
+        problem = "query_window_keyframes must be at least 0 and below min_keyframe_gap";
+    }
+    if (!(query_voxel_m >= 0.0 && std::isfinite(query_voxel_m))) {
+        problem = "query_voxel_m must be finite and not negative";
+    }
     if (voxel_sizes_m.empty()) problem = "voxel_sizes_m needs at least one size";
     if (!(no_gravity_final_voxel_m >= 0.0 && std::isfinite(no_gravity_final_voxel_m))) {
         problem = "no_gravity_final_voxel_m must be finite and not negative";
@@ -108,6 +116,29 @@ bool LoopCloser::InAcceptedRegion(int query, int target, int region) const {
     return false;
 }
 
+std::vector<Eigen::Vector3d> LoopCloser::QuerySubmap(
+    const std::vector<frontend::Keyframe>& keyframes,
+    const std::vector<Eigen::Isometry3d>& T_world_keyframe, int query) const {
+    // Keyframes within min_keyframe_gap of the query are never in a target's submap (Verify).
+    const int k = config_.QueryWindow();
+    const int n = static_cast<int>(keyframes.size());
+    std::vector<Eigen::Vector3d> points;
+    if (k == 0) {
+        for (const Eigen::Vector3f& p : keyframes[query].points_sonar)
+            points.push_back(p.cast<double>());
+        return points;
+    }
+    const Eigen::Isometry3d T_query_world = T_world_keyframe[query].inverse();
+    for (int j = std::max(0, query - k); j <= std::min(n - 1, query + k); ++j) {
+        const Eigen::Isometry3d T_query_j = T_query_world * T_world_keyframe[j];
+        for (const Eigen::Vector3f& p : keyframes[j].points_sonar) {
+            points.push_back(T_query_j * p.cast<double>());
+        }
+    }
+    if (config_.query_voxel_m <= 0.0) return points;
+    return frontend::VoxelDownsample(points, config_.query_voxel_m);
+}
+
 LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframes,
                                  const std::vector<Eigen::Isometry3d>& T_world_keyframe,
                                  double travelled_m, int query, int target) const {
@@ -125,6 +156,7 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
     }
     std::vector<Eigen::Vector3d> source(source_f.size());
     for (size_t i = 0; i < source_f.size(); ++i) source[i] = source_f[i].cast<double>();
+    const std::vector<Eigen::Vector3d> aligned = QuerySubmap(keyframes, T_world_keyframe, query);
 
     // The submap: keyframes t-w .. t+w in t's frame, excluding any too close to the query
     // in time (the query's own neighbourhood must not vouch for itself).
@@ -162,7 +194,7 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         // not settle is rejected as it was without it, at no extra cost.
         if (stage == config_.voxel_sizes_m.size() && !result.converged) break;
         const SurfelMap map(submap, voxel_m);
-        result = AlignPointToPlane(source, map, T, voxel_m, config_.max_iterations, gravity);
+        result = AlignPointToPlane(aligned, map, T, voxel_m, config_.max_iterations, gravity);
         candidate.iterations += result.iterations;
         T = result.T;
     }

@@ -33,6 +33,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <vector>
@@ -62,6 +63,18 @@ struct LoopClosureConfig {
     double dense_max_inconsistency_m = 0.1;
     double dense_max_inconsistency_deg = 0.3;
     int submap_window = 10;  // w: the submap holds keyframes t-w .. t+w
+    // k, with gravity_aligned_keyframes only (QueryWindow()): the query's side of the match is
+    // keyframes q-k .. q+k in q's frame at their current estimates (those that exist; k below
+    // min_keyframe_gap, so none is in the target's submap), one point per query_voxel_m cell
+    // (0: all; k = 0: q's own points, all of them); the inlier ratio and the overlap are still
+    // q's own points'. LoopGraph searches keyframe q when q+k arrives. One scan sees a 90 x 40
+    // deg patch, and a box or a revisit seen from one side pins the yaw poorly; its neighbours
+    // widen the view. Fusion PGO, seed 1, 0 -> 6: false loops container 5 -> 1, pier 1 -> 1
+    // (0.52 m), cavern 0 -> 0, cave700 0 -> 0; seed 2 cavern 1 -> 0, container 3 -> 2. Without
+    // gravity the neighbours carry the odometry's tilt drift: sonar-only cavern 1 -> 2 false of
+    // 5 -> 4 (docs/benchmarks.md, "Session 18").
+    int query_window_keyframes = 6;
+    double query_voxel_m = 0.15;
     // Coarse-to-fine surfel voxel sizes of the submap (m): the first tolerates ~1 m of drift.
     std::vector<double> voxel_sizes_m = {0.5, 0.25};
     // Without gravity_aligned_keyframes (sonar-only odometry) one more stage at this size ends
@@ -113,6 +126,12 @@ struct LoopClosureConfig {
         50.0;  // independent points the ICP evidence counts as (LoopInformation)
 
     [[nodiscard]] bool IsValid(std::string* why) const;
+    // The query window in use: query_window_keyframes with gravity, else 0.
+    int QueryWindow() const {
+        return gravity_aligned_keyframes
+                   ? std::max(0, std::min(query_window_keyframes, min_keyframe_gap - 1))
+                   : 0;
+    }
 };
 
 struct LoopCandidate {
@@ -190,6 +209,10 @@ class LoopCloser {
     const std::vector<LoopCandidate>& held() const { return held_; }
 
   private:
+    // The query's side of the match (query_window_keyframes) in the query's frame.
+    std::vector<Eigen::Vector3d> QuerySubmap(const std::vector<frontend::Keyframe>& keyframes,
+                                             const std::vector<Eigen::Isometry3d>& T_world_keyframe,
+                                             int query) const;
     // Whether (query, target) lies within `region` keyframes at both ends of an accepted (or
     // held) loop.
     bool InAcceptedRegion(int query, int target, int region) const;

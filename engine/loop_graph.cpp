@@ -39,7 +39,8 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
 }
 
 struct LoopGraph::Impl {
-    explicit Impl(const LoopGraphConfig& c) : config(c), closer(c.loops) {}
+    explicit Impl(const LoopGraphConfig& c)
+        : config(c), closer(c.loops), deferred_keyframes(c.loops.QueryWindow()) {}
 
     Status OptimizeAll() {
         const auto start = std::chrono::steady_clock::now();
@@ -53,9 +54,35 @@ struct LoopGraph::Impl {
         return Status::Ok();
     }
 
+    // Loops searched and verified for keyframe `query`, each accepted one optimised.
+    Status Search(const std::vector<frontend::Keyframe>& keyframes, int query,
+                  KeyframeUpdate* update) {
+        if (!config.loops_enabled) return Status::Ok();
+        const auto search_start = std::chrono::steady_clock::now();
+        std::vector<backend::LoopCandidate> tried =
+            closer.Process(keyframes, estimate, path_m, query);
+        search_verify_s += Seconds(search_start);
+        const backend::Matrix6d fixed_information =
+            backend::InformationFromSigmas(config.loop_sigma_m, config.loop_sigma_deg * kDegToRad);
+        for (const backend::LoopCandidate& candidate : tried) {
+            verify_s += candidate.verify_s;
+            candidates.push_back(candidate);
+            update->candidates.push_back(candidate);
+            if (!candidate.accepted) continue;
+            SONARMAP_RETURN_IF_ERROR(graph.AddLoopEdge(
+                candidate.target, candidate.query, candidate.T_target_query,
+                config.loop_information_from_icp ? candidate.information : fixed_information));
+            ++accepted;
+            ++update->accepted;
+            SONARMAP_RETURN_IF_ERROR(OptimizeAll());
+        }
+        return Status::Ok();
+    }
+
     LoopGraphConfig config;
     backend::PoseGraph graph;
     backend::LoopCloser closer;
+    int deferred_keyframes;  // keyframe q is searched when q + this many has been added
     std::vector<Eigen::Isometry3d> estimate;  // T_world_keyframe
     std::vector<double> path_m;               // odometry path length at each keyframe
     std::vector<backend::LoopCandidate> candidates;
@@ -122,23 +149,24 @@ Result<KeyframeUpdate> LoopGraph::AddKeyframe(const std::vector<frontend::Keyfra
     }
     KeyframeUpdate update;
     update.keyframe = id;
-    if (!s.config.loops_enabled) return update;
-    const auto search_start = std::chrono::steady_clock::now();
-    update.candidates = s.closer.Process(keyframes, s.estimate, s.path_m, id);
-    s.search_verify_s += Seconds(search_start);
-    const backend::Matrix6d fixed_information =
-        backend::InformationFromSigmas(s.config.loop_sigma_m, s.config.loop_sigma_deg * kDegToRad);
-    for (const backend::LoopCandidate& candidate : update.candidates) {
-        s.verify_s += candidate.verify_s;
-        s.candidates.push_back(candidate);
-        if (!candidate.accepted) continue;
-        SONARMAP_RETURN_IF_ERROR(s.graph.AddLoopEdge(
-            candidate.target, candidate.query, candidate.T_target_query,
-            s.config.loop_information_from_icp ? candidate.information : fixed_information));
-        ++s.accepted;
-        ++update.accepted;
-        SONARMAP_RETURN_IF_ERROR(s.OptimizeAll());
+    const int query = id - s.deferred_keyframes;
+    if (query >= 0) SONARMAP_RETURN_IF_ERROR(s.Search(keyframes, query, &update));
+    return update;
+}
+
+Result<KeyframeUpdate> LoopGraph::SearchDeferred(const std::vector<frontend::Keyframe>& keyframes) {
+    Impl& s = *impl_;
+    const int n = static_cast<int>(s.estimate.size());
+    if (static_cast<int>(keyframes.size()) != n) {
+        return InvalidArgument("loop graph: " + std::to_string(keyframes.size()) +
+                               " keyframes given, " + std::to_string(n) + " added");
     }
+    KeyframeUpdate update;
+    update.keyframe = n - 1;
+    for (int query = std::max(0, n - s.deferred_keyframes); query < n; ++query) {
+        SONARMAP_RETURN_IF_ERROR(s.Search(keyframes, query, &update));
+    }
+    s.deferred_keyframes = 0;
     return update;
 }
 
@@ -206,6 +234,8 @@ Result<LoopGraphResult> CloseLoops(const OdometryRunResult& odometry,
         const Result<KeyframeUpdate> update = graph->AddKeyframe(so_far, z_world_m);
         if (!update.ok()) return update.status();
     }
+    const Result<KeyframeUpdate> deferred = graph->SearchDeferred(keyframes);
+    if (!deferred.ok()) return deferred.status();
     SONARMAP_RETURN_IF_ERROR(graph->Optimize());
     LoopGraphResult result;
     result.T_world_keyframe = graph->T_world_keyframe();

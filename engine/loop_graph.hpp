@@ -1,7 +1,8 @@
 // The back half of `sonarmap map`: keyframes from the odometry become a pose graph, loops are
 // searched and verified keyframe by keyframe in time order (LoopGraph::AddKeyframe, online as
-// each keyframe is taken), the graph is optimised on every accepted loop and once at the end
-// (LoopGraph::Finish), and every scan's pose is corrected by the optimised keyframes around it
+// each keyframe is taken, a few keyframes late; the last ones by LoopGraph::SearchDeferred),
+// the graph is optimised on every accepted loop and once at the end (LoopGraph::Optimize),
+// and every scan's pose is corrected by the optimised keyframes around it
 // (CorrectScanPoses). CloseLoops runs the same steps over a finished odometry run.
 //
 // Odometry edge between consecutive keyframes a, b, d = distance travelled between them, u =
@@ -69,7 +70,8 @@ struct LoopGraphConfig {
 // What one LoopGraph::AddKeyframe call did.
 struct KeyframeUpdate {
     int keyframe = 0;                                // the keyframe's index
-    std::vector<backend::LoopCandidate> candidates;  // tried for it, accepted or not
+    std::vector<backend::LoopCandidate> candidates;  // tried, accepted or not (their query
+                                                     // is the keyframe searched)
     int accepted = 0;                                // loops accepted (one optimisation each)
 };
 
@@ -85,12 +87,21 @@ class LoopGraph {
 
     // Adds keyframes.back() (its index must be KeyframeCount()): a node chained onto the
     // optimised previous keyframe by the odometry increment, its odometry edge, a depth factor
-    // at `z_world_depth_m` when given and depth factors are on, then the loop search for it
-    // (backend::LoopCloser::Process) with an optimisation per accepted loop. `keyframes` is
+    // at `z_world_depth_m` when given and depth factors are on, then the loop search
+    // (backend::LoopCloser::Process) with an optimisation per accepted loop, for the keyframe
+    // loops.QueryWindow() before it (whose query window is then complete; none while there
+    // is no such keyframe). `keyframes` is
     // borrowed for the call; earlier entries must be the ones added before.
     [[nodiscard]] Result<KeyframeUpdate> AddKeyframe(
         const std::vector<frontend::Keyframe>& keyframes,
         const std::optional<double>& z_world_depth_m = std::nullopt);
+
+    // The loop search for the keyframes whose search AddKeyframe deferred (the newest
+    // loops.QueryWindow(): their query windows are now as complete as they will
+    // be), with an optimisation per accepted loop. `keyframes`: all of them, as added. After
+    // it, each keyframe added is searched at once.
+    [[nodiscard]] Result<KeyframeUpdate> SearchDeferred(
+        const std::vector<frontend::Keyframe>& keyframes);
 
     // The final optimisation. Keyframes may still be added afterwards (online).
     [[nodiscard]] Status Optimize();

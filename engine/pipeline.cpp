@@ -379,6 +379,10 @@ Status Pipeline::Finish() {
     if (s.summary.finished) return InvalidArgument("Finish() was already called");
     if (s.T_world_sonar_odometry.empty()) return InvalidArgument("no scans: nothing to finish");
     if (s.config.background_graph) SONARMAP_RETURN_IF_ERROR(s.Flush());
+    const Result<KeyframeUpdate> deferred = s.Joined(
+        "the end", s.graph.SearchDeferred(s.config.background_graph ? s.graph_keyframes
+                                                                    : s.odometry->keyframes()));
+    if (!deferred.ok()) return deferred.status();
     SONARMAP_RETURN_IF_ERROR(s.graph.Optimize());
     s.summary.optimizations = s.graph.optimizations();
     s.summary.optimize_s = s.graph.optimize_s();

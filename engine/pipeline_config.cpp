@@ -175,6 +175,7 @@ const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"dense_max_inconsistency_deg", &LoopConfig::dense_max_inconsistency_deg},
     {"effective_points", &LoopConfig::effective_points},
     {"no_gravity_final_voxel_m", &LoopConfig::no_gravity_final_voxel_m},
+    {"query_voxel_m", &LoopConfig::query_voxel_m},
 };
 const std::pair<const char*, int LoopConfig::*> kLoopIntegers[] = {
     {"min_keyframe_gap", &LoopConfig::min_keyframe_gap},
@@ -182,6 +183,7 @@ const std::pair<const char*, int LoopConfig::*> kLoopIntegers[] = {
     {"region_keyframes", &LoopConfig::region_keyframes},
     {"dense_region_keyframes", &LoopConfig::dense_region_keyframes},
     {"submap_window", &LoopConfig::submap_window},
+    {"query_window_keyframes", &LoopConfig::query_window_keyframes},
     {"max_iterations", &LoopConfig::max_iterations},
     {"consistency_keyframes", &LoopConfig::consistency_keyframes},
     {"min_points", &LoopConfig::min_points},

@@ -274,6 +274,8 @@ TEST_F(LoopClosureTest, WithGravityARegionTakesASecondLoopThatAgreesClosely) {
     config.min_keyframe_gap = 5;
     config.min_time_gap_s = 0.0;
     config.gravity_aligned_keyframes = true;
+    // Query and target on one pass: a query window would hold the target's own neighbourhood.
+    config.query_window_keyframes = 0;
     const auto accepted = [](const std::vector<LoopCandidate>& tried) {
         return std::count_if(tried.begin(), tried.end(),
                              [](const LoopCandidate& c) { return c.accepted; });
@@ -317,6 +319,104 @@ TEST_F(LoopClosureTest, WithGravityARegionTakesASecondLoopThatAgreesClosely) {
     LoopCloser sparse(config);
     ASSERT_EQ(accepted(sparse.Process(keyframes, estimate, path, 19)), 1);
     EXPECT_TRUE(sparse.Process(keyframes, estimate, path, 14).empty());
+}
+
+// A corridor 4 m wide along x (walls y = +-2 m, floor z = -1.5 m, no ends in view) with two
+// pillars (x = -2.2 and 2.8 m, when `pillars`): the points within 10 m of the sonar at
+// T_world_sonar, in its frame.
+std::vector<Eigen::Vector3f> CorridorView(const Eigen::Isometry3d& T_world_sonar, bool pillars) {
+    std::vector<Eigen::Vector3d> world;
+    // 0.1 m apart: every 0.25 m surfel voxel of a wall holds two rows and columns at least.
+    for (double x = -15.0; x <= 15.0; x += 0.1) {
+        for (double a = -2.0; a <= 2.0; a += 0.1) {
+            world.emplace_back(x, a, -1.5);                 // floor
+            if (a >= -1.5) world.emplace_back(x, 2.0, a);   // left wall
+            if (a >= -1.5) world.emplace_back(x, -2.0, a);  // right wall
+        }
+    }
+    for (const double x0 : {2.8, -2.2}) {
+        if (!pillars) break;
+        for (double z = -1.5; z <= 1.5; z += 0.05) {
+            for (double a = 0.0; a <= 0.4; a += 0.05) {
+                world.emplace_back(x0 + a, 1.2, z);
+                world.emplace_back(x0 + a, 1.6, z);
+                world.emplace_back(x0, 1.2 + a, z);
+                world.emplace_back(x0 + 0.4, 1.2 + a, z);
+            }
+        }
+    }
+    std::vector<Eigen::Vector3f> points;
+    const Eigen::Isometry3d T_sonar_world = T_world_sonar.inverse();
+    for (const Eigen::Vector3d& p : world) {
+        if ((p - T_world_sonar.translation()).norm() <= 10.0) {
+            points.push_back((T_sonar_world * p).cast<float>());
+        }
+    }
+    return points;
+}
+
+// The query window (query_window_keyframes): a query keyframe that saw only the corridor's
+// walls could slide along it, and is rejected as degenerate; its neighbours on the same pass
+// saw the pillars, and with them the match is pinned. The target pass: keyframes 0-20, 1 m
+// apart along the axis; the query pass: keyframes 21-25, 0.5 m apart and 0.3 m to the side, the
+// query (23) with the pillars hidden, the pass's estimate off by 0.2 m along the axis and 1 deg.
+TEST(LoopQueryWindowTest, NeighboursOfTheQueryPinAMatchItCouldNotPinAlone) {
+    std::vector<frontend::Keyframe> keyframes;
+    std::vector<Eigen::Isometry3d> truth, estimate;
+    const auto add = [&](const Eigen::Vector3d& p, bool pillars) {
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.translation() = p;
+        frontend::Keyframe keyframe;
+        keyframe.stamp_s = static_cast<double>(keyframes.size());
+        keyframe.T_world_sonar = T;
+        keyframe.points_sonar = CorridorView(T, pillars);
+        keyframes.push_back(std::move(keyframe));
+        truth.push_back(T);
+    };
+    for (int i = 0; i <= 20; ++i) add({-10.0 + i, 0.0, 0.0}, true);
+    for (int j = 21; j <= 25; ++j) add({0.5 + 0.5 * (j - 23), 0.3, 0.0}, j != 23);
+    Eigen::Isometry3d drift = Eigen::Isometry3d::Identity();
+    drift.linear() = Eigen::AngleAxisd(M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    drift.translation() << 0.2, 0.0, 0.0;
+    for (size_t k = 0; k < truth.size(); ++k)
+        estimate.push_back(k > 20 ? drift * truth[k] : truth[k]);
+    const int query = 23, target = 10;
+    const Eigen::Isometry3d true_relative = truth[target].inverse() * truth[query];
+    LoopClosureConfig config;
+    config.min_keyframe_gap = 3;  // keyframes 21-25 stay out of the target's submap (0-20)
+    config.gravity_aligned_keyframes = true;
+    config.query_window_keyframes = 0;
+    ASSERT_TRUE(config.IsValid(nullptr));
+    const LoopCandidate alone = LoopCloser(config).Verify(keyframes, estimate, 10.0, query, target);
+    EXPECT_FALSE(alone.accepted) << alone.constraint_ratio;
+    EXPECT_NE(alone.reason.find("could slide"), std::string::npos) << alone.reason;
+
+    config.query_window_keyframes = 2;
+    ASSERT_TRUE(config.IsValid(nullptr));
+    const LoopCandidate pinned =
+        LoopCloser(config).Verify(keyframes, estimate, 10.0, query, target);
+    ASSERT_TRUE(pinned.accepted) << pinned.reason;
+    const Eigen::Isometry3d error = true_relative.inverse() * pinned.T_target_query;
+    EXPECT_LT(error.translation().norm(), 0.02);
+    EXPECT_LT(Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, 0.1);
+    EXPECT_GT(pinned.inlier_ratio, 0.95);
+
+    // Without gravity the window is not used: the match is the query's alone.
+    config.gravity_aligned_keyframes = false;
+    EXPECT_EQ(config.QueryWindow(), 0);
+    const LoopCandidate sonar_only =
+        LoopCloser(config).Verify(keyframes, estimate, 10.0, query, target);
+    config.query_window_keyframes = 0;
+    const LoopCandidate sonar_only_alone =
+        LoopCloser(config).Verify(keyframes, estimate, 10.0, query, target);
+    EXPECT_EQ(sonar_only.reason, sonar_only_alone.reason);
+    EXPECT_TRUE(sonar_only.T_target_query.isApprox(sonar_only_alone.T_target_query));
+
+    // The window must stay out of the target's submap.
+    config.query_window_keyframes = 3;
+    std::string why;
+    EXPECT_FALSE(config.IsValid(&why));
+    EXPECT_NE(why.find("below min_keyframe_gap"), std::string::npos) << why;
 }
 
 // Without gravity a verified loop with no accepted neighbour is held; a second loop of the

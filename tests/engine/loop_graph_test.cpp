@@ -78,6 +78,38 @@ TEST_F(LoopGraphTest, ClosesTheRevisitWithTrueLoopsAndCorrectsEveryScan) {
     const auto metrics = EvaluateTrajectory(graph->T_world_sonar, *truth);
     ASSERT_TRUE(metrics.ok());
     EXPECT_LT(metrics->ate_rmse_m, 0.3);
+
+    // The same steps by hand: with the VIO's gravity-aligned keyframes the search for keyframe q
+    // runs when keyframe q + QueryWindow() is added, and SearchDeferred does the last ones.
+    LoopGraphConfig config;
+    config.loops.gravity_aligned_keyframes = true;
+    const int window = config.loops.QueryWindow();
+    ASSERT_GT(window, 0);
+    auto by_hand = LoopGraph::Create(config);
+    ASSERT_TRUE(by_hand.ok());
+    std::vector<frontend::Keyframe> so_far;
+    for (const frontend::Keyframe& keyframe : keyframes) {
+        so_far.push_back(keyframe);
+        const auto update = by_hand->AddKeyframe(so_far);
+        ASSERT_TRUE(update.ok()) << update.status().ToString();
+        for (const backend::LoopCandidate& c : update->candidates) {
+            EXPECT_EQ(c.query, update->keyframe - window);
+        }
+    }
+    const int n = static_cast<int>(keyframes.size());
+    const size_t before = by_hand->candidates().size();
+    const auto deferred = by_hand->SearchDeferred(keyframes);
+    ASSERT_TRUE(deferred.ok()) << deferred.status().ToString();
+    EXPECT_EQ(by_hand->candidates().size(), before + deferred->candidates.size());
+    for (const backend::LoopCandidate& c : deferred->candidates) EXPECT_GE(c.query, n - window);
+    // Searched once: nothing is deferred any more.
+    const auto again = by_hand->SearchDeferred(keyframes);
+    ASSERT_TRUE(again.ok());
+    EXPECT_TRUE(again->candidates.empty());
+    EXPECT_GT(by_hand->accepted(), 0);
+    so_far.pop_back();
+    EXPECT_FALSE(by_hand->SearchDeferred(so_far).ok())
+        << "the keyframes given must be the ones added";
 }
 
 TEST(LoopGraphConfigTest, BadConfigurationsAreErrors) {
@@ -268,6 +300,10 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
                  "dense_region_keyframes must not be negative");
     expect_error("dense_tolerance.yaml", "loop_closure: {dense_max_inconsistency_deg: 0}\n",
                  "dense_max_inconsistency_m and dense_max_inconsistency_deg must be positive");
+    expect_error("query_window.yaml", "loop_closure: {query_window_keyframes: 30}\n",
+                 "query_window_keyframes must be at least 0 and below min_keyframe_gap");
+    expect_error("query_voxel.yaml", "loop_closure: {query_voxel_m: -0.1}\n",
+                 "query_voxel_m must be finite and not negative");
 }
 
 // report.json's "config.graph" (GraphConfigJson) is a graph config: each key, changed on its
@@ -294,7 +330,7 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
     for (const auto& [key, value] : defaults["loop_closure"].items()) {
         keys.emplace_back("loop_closure", key);
     }
-    EXPECT_EQ(keys.size(), 11u + 27u) << "every graph and loop closure setting is reported";
+    EXPECT_EQ(keys.size(), 11u + 29u) << "every graph and loop closure setting is reported";
     for (const auto& [section, key] : keys) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
