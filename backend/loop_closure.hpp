@@ -10,7 +10,8 @@
 // dense_max_inconsistency_m / _deg by Eq. (C).
 //
 // Verification: the target's submap is the points of keyframes t-w..t+w placed in t's frame
-// with their current relative poses. q's points are registered against it point-to-plane,
+// with their current relative poses. q's points (with gravity, those of q-k..q+k placed in q's
+// frame the same way: query_window_keyframes) are registered against it point-to-plane,
 // coarse to fine (surfel maps of decreasing voxel size, backend/surfel_icp.hpp; without gravity
 // a finer last one, no_gravity_final_voxel_m), starting
 // from the current estimate T_t_q; a degenerate match (could slide) is rejected. Accepted only when

@@ -93,7 +93,8 @@ inline constexpr int kOfflineVolumeScanStride = 3;
 //           tilt_sigma_deg: 0.02, loop_closure: {...}}
 //     loop_closure holds backend::LoopClosureConfig's fields by their names (defaults and
 //     meaning there), e.g. {search_radius_m: 8, min_keyframe_gap: 30, min_time_gap_s: 60,
-//     submap_window: 10, voxel_sizes_m: [0.5, 0.25], min_inlier_ratio: 0.6,
+//     submap_window: 10, query_window_keyframes: 6, voxel_sizes_m: [0.5, 0.25],
+//     min_inlier_ratio: 0.6,
 //     hold_lone_loops_without_gravity: true}; not gravity_aligned_keyframes, which the mode sets.
 // A missing file is NotFound; malformed YAML, unknown keys and bad values are ParseError or
 // InvalidArgument naming the file and the key.
