@@ -123,11 +123,6 @@ std::vector<Eigen::Vector3d> LoopCloser::QuerySubmap(
     const int k = config_.QueryWindow();
     const int n = static_cast<int>(keyframes.size());
     std::vector<Eigen::Vector3d> points;
-    if (k == 0) {
-        for (const Eigen::Vector3f& p : keyframes[query].points_sonar)
-            points.push_back(p.cast<double>());
-        return points;
-    }
     const Eigen::Isometry3d T_query_world = T_world_keyframe[query].inverse();
     for (int j = std::max(0, query - k); j <= std::min(n - 1, query + k); ++j) {
         const Eigen::Isometry3d T_query_j = T_query_world * T_world_keyframe[j];
@@ -156,7 +151,8 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
     }
     std::vector<Eigen::Vector3d> source(source_f.size());
     for (size_t i = 0; i < source_f.size(); ++i) source[i] = source_f[i].cast<double>();
-    const std::vector<Eigen::Vector3d> aligned = QuerySubmap(keyframes, T_world_keyframe, query);
+    const std::vector<Eigen::Vector3d> aligned =
+        config_.QueryWindow() > 0 ? QuerySubmap(keyframes, T_world_keyframe, query) : source;
 
     // The submap: keyframes t-w .. t+w in t's frame, excluding any too close to the query
     // in time (the query's own neighbourhood must not vouch for itself).

@@ -67,13 +67,14 @@ struct LoopClosureConfig {
     // k, with gravity_aligned_keyframes only (QueryWindow()): the query's side of the match is
     // keyframes q-k .. q+k in q's frame at their current estimates (those that exist; k below
     // min_keyframe_gap, so none is in the target's submap), one point per query_voxel_m cell
-    // (0: all; k = 0: q's own points, all of them); the inlier ratio and the overlap are still
-    // q's own points'. LoopGraph searches keyframe q when q+k arrives. One scan sees a 90 x 40
-    // deg patch, and a box or a revisit seen from one side pins the yaw poorly; its neighbours
-    // widen the view. Fusion PGO, seed 1, 0 -> 6: false loops container 5 -> 1, pier 1 -> 1
-    // (0.52 m), cavern 0 -> 0, cave700 0 -> 0; seed 2 cavern 1 -> 0, container 3 -> 2. Without
-    // gravity the neighbours carry the odometry's tilt drift: sonar-only cavern 1 -> 2 false of
-    // 5 -> 4 (docs/benchmarks.md, "Session 18").
+    // (0: all; k = 0: q's own points, all of them, as without gravity); the inlier ratio and
+    // the overlap are always q's own points'. LoopGraph searches keyframe q when q+k arrives.
+    // One scan sees a 90 x 40 deg patch, and a box or a revisit seen from one side pins the
+    // yaw poorly; its neighbours widen the view. Fusion PGO, false loops, 0 -> 6: seed 1
+    // container 5 -> 1, pier 1 -> 1 (0.52 m), cavern 0 -> 0, cave700 0 -> 0; seed 2 cavern
+    // 1 -> 0, container 3 -> 2, pier 2 -> 0; seed 3 container 7 -> 5. Without gravity the
+    // neighbours carry the odometry's tilt drift: sonar-only cavern 1 -> 2 false of 5 -> 4
+    // (docs/benchmarks.md, "Session 18").
     int query_window_keyframes = 6;
     double query_voxel_m = 0.15;
     // Coarse-to-fine surfel voxel sizes of the submap (m): the first tolerates ~1 m of drift.
@@ -210,7 +211,7 @@ class LoopCloser {
     const std::vector<LoopCandidate>& held() const { return held_; }
 
   private:
-    // The query's side of the match (query_window_keyframes) in the query's frame.
+    // The query's side of the match with a query window (QueryWindow() > 0), in q's frame.
     std::vector<Eigen::Vector3d> QuerySubmap(const std::vector<frontend::Keyframe>& keyframes,
                                              const std::vector<Eigen::Isometry3d>& T_world_keyframe,
                                              int query) const;
