@@ -151,8 +151,10 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
     }
     std::vector<Eigen::Vector3d> source(source_f.size());
     for (size_t i = 0; i < source_f.size(); ++i) source[i] = source_f[i].cast<double>();
-    const std::vector<Eigen::Vector3d> aligned =
-        config_.QueryWindow() > 0 ? QuerySubmap(keyframes, T_world_keyframe, query) : source;
+    // What the match aligns: the query window, or q's own points (not copied).
+    std::vector<Eigen::Vector3d> window;
+    if (config_.QueryWindow() > 0) window = QuerySubmap(keyframes, T_world_keyframe, query);
+    const std::vector<Eigen::Vector3d>& aligned = window.empty() ? source : window;
 
     // The submap: keyframes t-w .. t+w in t's frame, excluding any too close to the query
     // in time (the query's own neighbourhood must not vouch for itself).
