@@ -111,11 +111,23 @@ struct MotionPriorConfig {
     // many points placed exactly where it says. Directions the scan pins down (thousands of
     // points) barely feel it; directions it does not (sliding along a smooth tunnel, where the
     // ICP Hessian's weakest eigenvalue is ~10) lean on the prediction instead of drifting.
-    // VIO: off. 200 / 1000 (2 mm and 0.05 deg a step against the points' ~3 cm) was measured
-    // and lost everywhere: RTE 0.354 -> 0.390 % on the 700 m cave, 0.122 -> 0.167 % on the
-    // cavern; the VIO's own 1-3 % scale error is worse than ICP's weak directions.
+    // VIO rotation: 3e4, about what 500 points at 8 m say about the yaw, against a scan's
+    // 10 000-15 000. The VIO's heading increments are far steadier scan to scan than the
+    // scan-to-map ICP's (simulated, rms per scan: VIO 0.009 deg; fusion odometry without the
+    // weight 0.12-0.14 deg on the container, 0.08-0.09 the pier, 0.03 the cavern, 0.024 the
+    // 700 m cave, where multipath, a flat seabed or a box's symmetry move the match), and
+    // the VIO's slow heading bias (0.6 deg/min) is left to the map, which pulls harder as it
+    // grows. Fusion RTE, 0 -> 3e4, seed 1: 700 m cave 0.398 -> 0.398 %, cavern 0.147 ->
+    // 0.088, pier 0.825 -> 0.680, container 1.338 -> 1.921 (its 3 s VIO gap at the door, where
+    // the view hardly fixes the yaw, turned 2-6 deg one way or the other); seed 2: container
+    // 0.970 -> 0.283, pier 1.141 -> 0.421, cavern 0.130 -> 0.132; seed 3 container 1.295 ->
+    // 0.612. 1e5 lost on the cave (0.426 %). Fusion PGO false loops over those eight runs 13
+    // -> 6 (docs/benchmarks.md, "Session 19").
+    // VIO translation: off. 200 (with rotation 1000) was measured and lost: RTE 0.354 -> 0.390 %
+    // on the 700 m cave, 0.122 -> 0.167 % on the cavern; the VIO's own 1-3 % scale error is
+    // worse than ICP's weak directions.
     double vio_translation_weight = 0.0;
-    double vio_rotation_weight = 0.0;
+    double vio_rotation_weight = 3e4;
     // Constant velocity: the vehicle's speed changes by a few cm a step (sonar-only: 80 s cave
     // 0.78 -> 0.72 % RTE, 40 s 0.57 -> 0.41 %; cavern 8.40 -> 8.76 %, within its spread).
     double cv_translation_weight = 2.0;

@@ -396,6 +396,76 @@ TEST(AdaptiveThresholdTest, ShrinksAsMotionGetsPredictable) {
     EXPECT_DOUBLE_EQ(threshold.ThresholdM(), before);
 }
 
+// Eq. (3c): the predicted pose as a soft constraint. The scan of the chamber matches the map
+// exactly at T_world_b; the prediction is 0.5 deg off in yaw (about the world's vertical, as
+// the VIO's heading drifts) and 3 cm off sideways. Without weight the registration lands on the
+// scan's pose; with an overwhelming one on the prediction; in between, the heavier the weight
+// the nearer the prediction, in rotation and translation separately. A sign error in r_R or
+// r_t, or a Jacobian turned the wrong way, pushes the result away from the prediction. (Each
+// weight holds only its own part: held in rotation alone, the scan shifts the position to fit.)
+TEST(RegistrationTest, TheMotionPriorPullsTowardsThePredictionByItsWeight) {
+    Eigen::Isometry3d T_world_a = Eigen::Isometry3d::Identity();
+    T_world_a.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();  // looking along +x
+    T_world_a.translation() = Eigen::Vector3d(0.4, -0.3, 0.2);
+    Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();
+    T_a_b.translation() = kSteps[0].translation_m;
+    const Eigen::Isometry3d T_world_b = T_world_a * T_a_b;
+    const TwoScans scans = RenderTwoScans(T_world_a, T_world_b);
+    const OdometryConfig config;
+    VoxelHashMap map(config.map.voxel_size_m, config.map.max_distance_m, 64, true);
+    std::vector<Eigen::Vector3d> map_points = scans.a;
+    for (Eigen::Vector3d& p : map_points) p = T_world_a * p;
+    map.AddPoints(map_points);
+    RegistrationConfig registration = config.registration;
+    registration.point_to_plane = true;  // lands on the scan's pose (RecoversKnownRigidMotion...)
+    registration.max_iterations = 100;
+    registration.convergence_step = 1e-7;
+
+    // The prediction: turned 0.5 deg about the world's z at the sonar, moved 3 cm along world y.
+    Eigen::Isometry3d T_pred = T_world_b;
+    T_pred.linear() =
+        Eigen::AngleAxisd(0.5 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * T_world_b.linear();
+    T_pred.translation() += Eigen::Vector3d(0.0, 0.03, 0.0);
+    struct Landing {
+        double from_prediction_deg, from_scan_deg, from_prediction_m, from_scan_m;
+    };
+    const auto land = [&](double rotation_weight, double translation_weight) {
+        RegistrationAiding aiding;
+        aiding.motion = MotionPriorObservation{T_pred, translation_weight, rotation_weight};
+        const RegistrationResult result =
+            RegisterScan(scans.b, map, T_pred, 0.15, 0.05 / 3.0, registration, aiding);
+        EXPECT_TRUE(result.converged);
+        const Eigen::Isometry3d to_pred = T_pred.inverse() * result.T_world_sonar;
+        const Eigen::Isometry3d to_scan = T_world_b.inverse() * result.T_world_sonar;
+        return Landing{AngleDeg(to_pred), AngleDeg(to_scan),
+                       (result.T_world_sonar.translation() - T_pred.translation()).norm(),
+                       (result.T_world_sonar.translation() - T_world_b.translation()).norm()};
+    };
+    const Landing free = land(0.0, 0.0);
+    EXPECT_LT(free.from_scan_deg, 0.05);
+    EXPECT_LT(free.from_scan_m, 0.002);
+    const Landing held = land(1e12, 1e12);
+    EXPECT_LT(held.from_prediction_deg, 1e-3);
+    EXPECT_LT(held.from_prediction_m, 1e-4);
+
+    // Rotation weight alone: the yaw moves towards the prediction step by step.
+    double previous_deg = free.from_prediction_deg;
+    for (const double weight : {1e4, 1e5, 1e6, 1e7}) {
+        const Landing l = land(weight, 0.0);
+        EXPECT_LT(l.from_prediction_deg, previous_deg - 0.01) << "rotation weight " << weight;
+        previous_deg = l.from_prediction_deg;
+    }
+    EXPECT_LT(previous_deg, 0.01) << "1e7 outweighs the chamber's yaw evidence";
+    // Translation weight alone: the position moves towards the prediction.
+    double previous_m = free.from_prediction_m;
+    for (const double weight : {1e3, 1e4, 1e5, 1e6}) {
+        const Landing l = land(0.0, weight);
+        EXPECT_LT(l.from_prediction_m, previous_m - 1e-4) << "translation weight " << weight;
+        previous_m = l.from_prediction_m;
+    }
+    EXPECT_LT(previous_m, 0.001);
+}
+
 TEST(RegistrationTest, ExpSe3IsAProperRigidMotion) {
     Eigen::Matrix<double, 6, 1> dx;
     dx << 0.3, -0.2, 0.1, 0.4, -0.1, 0.7;
