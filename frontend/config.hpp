@@ -113,8 +113,8 @@ struct MotionPriorConfig {
     // ICP Hessian's weakest eigenvalue is ~10) lean on the prediction instead of drifting.
     // VIO rotation: 3e4, about what 500 points at 8 m say about the yaw, against a scan's
     // 10 000-15 000. The VIO's heading increments are far steadier scan to scan than the
-    // scan-to-map ICP's (simulated, rms per scan: VIO 0.009 deg; fusion odometry without the
-    // weight 0.12-0.14 deg on the container, 0.08-0.09 the pier, 0.03 the cavern, 0.024 the
+    // scan-to-map ICP's (simulated, median error per scan: VIO 0.006 deg; fusion odometry
+    // without the weight 0.036 deg on the container, 0.026 the pier, 0.013 the cavern and the
     // 700 m cave, where multipath, a flat seabed or a box's symmetry move the match), and
     // the VIO's slow heading bias (0.6 deg/min) is left to the map, which pulls harder as it
     // grows. Fusion RTE, 0 -> 3e4, seed 1: 700 m cave 0.398 -> 0.398 %, cavern 0.147 ->
