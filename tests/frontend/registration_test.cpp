@@ -69,6 +69,25 @@ TwoScans RenderTwoScans(const Eigen::Isometry3d& T_world_a, const Eigen::Isometr
     return {Preprocess(a, sensor, preprocess), Preprocess(b, sensor, preprocess)};
 }
 
+// The first sonar pose of the two-scan tests: in the chamber, looking along +x.
+Eigen::Isometry3d ChamberStartPose() {
+    Eigen::Isometry3d T_world_a = Eigen::Isometry3d::Identity();
+    T_world_a.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+    T_world_a.translation() = Eigen::Vector3d(0.4, -0.3, 0.2);
+    return T_world_a;
+}
+
+// The local map of one scan placed at T_world (`with_normals` for point-to-plane).
+VoxelHashMap MapOfScan(const std::vector<Eigen::Vector3d>& scan, const Eigen::Isometry3d& T_world,
+                       bool with_normals) {
+    const OdometryConfig config;
+    VoxelHashMap map(config.map.voxel_size_m, config.map.max_distance_m, 64, with_normals);
+    std::vector<Eigen::Vector3d> map_points = scan;
+    for (Eigen::Vector3d& p : map_points) p = T_world * p;
+    map.AddPoints(map_points);
+    return map;
+}
+
 struct Recovery {
     double translation_m = 0.0, rotation_deg = 0.0;
     RegistrationResult result;
@@ -89,9 +108,7 @@ const Step kSteps[] = {{{0.08, -0.05, 0.03}, {0.2, 0.3, 1.0}, 1.0},
 Recovery RecoverStep(bool point_to_plane, double max_extrapolation = 4.0,
                      double convergence_step = 1e-6, bool converge_on_remaining = false,
                      int motion = 0) {
-    Eigen::Isometry3d T_world_a = Eigen::Isometry3d::Identity();
-    T_world_a.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();  // looking along +x
-    T_world_a.translation() = Eigen::Vector3d(0.4, -0.3, 0.2);
+    const Eigen::Isometry3d T_world_a = ChamberStartPose();
     const Step& step = kSteps[motion];
     Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();
     T_a_b.translation() = step.translation_m;
@@ -102,13 +119,8 @@ Recovery RecoverStep(bool point_to_plane, double max_extrapolation = 4.0,
     EXPECT_GT(scans.a.size(), 8000u);
     EXPECT_GT(scans.b.size(), 8000u);
 
-    const OdometryConfig config;
-    VoxelHashMap map(config.map.voxel_size_m, config.map.max_distance_m, 64, point_to_plane);
-    std::vector<Eigen::Vector3d> map_points = scans.a;
-    for (Eigen::Vector3d& p : map_points) p = T_world_a * p;
-    map.AddPoints(map_points);
-
-    RegistrationConfig registration = config.registration;
+    const VoxelHashMap map = MapOfScan(scans.a, T_world_a, point_to_plane);
+    RegistrationConfig registration = OdometryConfig{}.registration;
     registration.point_to_plane = point_to_plane;
     registration.max_iterations = 100;
     registration.convergence_step = convergence_step;
@@ -404,19 +416,12 @@ TEST(AdaptiveThresholdTest, ShrinksAsMotionGetsPredictable) {
 // r_t, or a Jacobian turned the wrong way, pushes the result away from the prediction. (Each
 // weight holds only its own part: held in rotation alone, the scan shifts the position to fit.)
 TEST(RegistrationTest, TheMotionPriorPullsTowardsThePredictionByItsWeight) {
-    Eigen::Isometry3d T_world_a = Eigen::Isometry3d::Identity();
-    T_world_a.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();  // looking along +x
-    T_world_a.translation() = Eigen::Vector3d(0.4, -0.3, 0.2);
-    Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();
-    T_a_b.translation() = kSteps[0].translation_m;
-    const Eigen::Isometry3d T_world_b = T_world_a * T_a_b;
+    const Eigen::Isometry3d T_world_a = ChamberStartPose();
+    const Eigen::Isometry3d T_world_b =
+        T_world_a * Eigen::Translation3d(kSteps[0].translation_m);  // a step without a turn
     const TwoScans scans = RenderTwoScans(T_world_a, T_world_b);
-    const OdometryConfig config;
-    VoxelHashMap map(config.map.voxel_size_m, config.map.max_distance_m, 64, true);
-    std::vector<Eigen::Vector3d> map_points = scans.a;
-    for (Eigen::Vector3d& p : map_points) p = T_world_a * p;
-    map.AddPoints(map_points);
-    RegistrationConfig registration = config.registration;
+    const VoxelHashMap map = MapOfScan(scans.a, T_world_a, /*with_normals=*/true);
+    RegistrationConfig registration = OdometryConfig{}.registration;
     registration.point_to_plane = true;  // lands on the scan's pose (RecoversKnownRigidMotion...)
     registration.max_iterations = 100;
     registration.convergence_step = 1e-7;
