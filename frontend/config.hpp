@@ -121,8 +121,9 @@ struct MotionPriorConfig {
     // 0.088, pier 0.825 -> 0.680, container 1.338 -> 1.921 (its 3 s VIO gap at the door, where
     // the view hardly fixes the yaw, turned 2-6 deg one way or the other); seed 2: container
     // 0.970 -> 0.283, pier 1.141 -> 0.421, cavern 0.130 -> 0.132; seed 3 container 1.295 ->
-    // 0.612, pier 1.501 -> 0.338, cavern 0.322 -> 0.131. 1e5 lost on the cave (0.426 %). Fusion
-    // PGO false loops over ten such runs 13 -> 6 (docs/benchmarks.md, "Session 19").
+    // 0.612, pier 1.501 -> 0.338, cavern 0.322 -> 0.131; the cave lost a little on seeds 2 and 3
+    // (0.325 -> 0.343, 0.394 -> 0.404). 1e5 lost on the cave (0.426 %, seed 1). Fusion PGO
+    // false loops over the twelve runs 14 -> 6 (docs/benchmarks.md, "Session 19").
     // VIO translation: off. 200 (with rotation 1000) was measured and lost: RTE 0.354 -> 0.390 %
     // on the 700 m cave, 0.122 -> 0.167 % on the cavern; the VIO's own 1-3 % scale error is
     // worse than ICP's weak directions.
