@@ -408,11 +408,12 @@ TEST(AdaptiveThresholdTest, ShrinksAsMotionGetsPredictable) {
     EXPECT_DOUBLE_EQ(threshold.ThresholdM(), before);
 }
 
-// Eq. (3c): the predicted pose as a soft constraint. The scan of the chamber matches the map
-// exactly at T_world_b; the prediction is 0.5 deg off in yaw (about the world's vertical, as
-// the VIO's heading drifts) and 3 cm off sideways. Without weight the registration lands on the
-// scan's pose; with an overwhelming one on the prediction; in between, the heavier the weight
-// the nearer the prediction, in rotation and translation separately. A sign error in r_R or
+// Eq. (3c): the predicted pose as a soft constraint. Scan b of the chamber, registered
+// point-to-plane against scan a, lands on its pose T_world_b (to 0.05 deg / 2 mm); the
+// prediction is 0.5 deg off in yaw (about the world's vertical, as the VIO's heading drifts)
+// and 3 cm off sideways. Without weight the registration lands on the scan's pose; with an
+// overwhelming one on the prediction; in between, each heavier weight lands clearly nearer the
+// prediction (by a fifth at least), in rotation and translation separately. A sign error in r_R or
 // r_t, or a Jacobian turned the wrong way, pushes the result away from the prediction. (Each
 // weight holds only its own part: held in rotation alone, the scan shifts the position to fit.)
 TEST(RegistrationTest, TheMotionPriorPullsTowardsThePredictionByItsWeight) {
@@ -457,7 +458,7 @@ TEST(RegistrationTest, TheMotionPriorPullsTowardsThePredictionByItsWeight) {
     double previous_deg = free.from_prediction_deg;
     for (const double weight : {1e4, 1e5, 1e6, 1e7}) {
         const Landing l = land(weight, 0.0);
-        EXPECT_LT(l.from_prediction_deg, previous_deg - 0.01) << "rotation weight " << weight;
+        EXPECT_LT(l.from_prediction_deg, 0.8 * previous_deg) << "rotation weight " << weight;
         previous_deg = l.from_prediction_deg;
     }
     EXPECT_LT(previous_deg, 0.01) << "1e7 outweighs the chamber's yaw evidence";
@@ -465,7 +466,7 @@ TEST(RegistrationTest, TheMotionPriorPullsTowardsThePredictionByItsWeight) {
     double previous_m = free.from_prediction_m;
     for (const double weight : {1e3, 1e4, 1e5, 1e6}) {
         const Landing l = land(0.0, weight);
-        EXPECT_LT(l.from_prediction_m, previous_m - 1e-4) << "translation weight " << weight;
+        EXPECT_LT(l.from_prediction_m, 0.8 * previous_m) << "translation weight " << weight;
         previous_m = l.from_prediction_m;
     }
     EXPECT_LT(previous_m, 0.001);
