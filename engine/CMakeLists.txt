@@ -2,7 +2,7 @@
 sonarmap_component(engine
     SOURCES odometry_run.cpp trajectory_metrics.cpp loop_graph.cpp integrate_run.cpp
             outputs.cpp mesh_metrics.cpp sensor_aiding.cpp pipeline_config.cpp pipeline.cpp
-            pipeline_save.cpp scan_checks.cpp dataset_run.cpp eval_run.cpp loop_metrics.cpp georef.cpp
+            pipeline_save.cpp scan_checks.cpp graph_worker.cpp dataset_run.cpp eval_run.cpp loop_metrics.cpp georef.cpp
             convert_clouds.cpp
     PUBLIC_DEPS sonarmap::core sonarmap::io sonarmap::frontend sonarmap::backend sonarmap::volume
     PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json yaml-cpp)

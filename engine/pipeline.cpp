@@ -4,8 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <future>
+#include <deque>
 
+#include "engine/graph_worker.hpp"
 #include "engine/scan_checks.hpp"
 #include "engine/sensor_aiding.hpp"
 #include "frontend/odometry.hpp"
@@ -66,15 +67,15 @@ struct Pipeline::Impl {
         if (log) log(level, message);
     }
 
-    // The keyframes the graph is fed: the odometry's, or with background_graph its own copies.
+    // The keyframes the graph is fed: the odometry's, or with background_graph the worker's
+    // copies (read only while it is idle).
     const std::vector<frontend::Keyframe>& GraphKeyframes() const {
-        return config.background_graph ? graph_keyframes : odometry->keyframes();
+        return worker ? worker->keyframes() : odometry->keyframes();
     }
 
     // C_k T_odo(t) with C_k the correction of the graph's last keyframe (engine/loop_graph.hpp).
-    // Reads the graph: not while a background update is in flight (WaitGraph first).
+    // Reads the graph: with background_graph, only once the worker is idle (WaitGraph first).
     Eigen::Isometry3d Corrected(const Eigen::Isometry3d& T_world_sonar_odometry) const {
-        assert(!pending.valid());
         const std::vector<frontend::Keyframe>& keyframes = GraphKeyframes();
         if (keyframes.empty() || graph.KeyframeCount() != keyframes.size()) {
             return T_world_sonar_odometry;
@@ -103,62 +104,73 @@ struct Pipeline::Impl {
     // The newest keyframe into the graph (loops searched and verified for it).
     Result<KeyframeUpdate> JoinGraph(const std::string& name,
                                      const std::optional<double>& z_world_m) {
-        return Joined(name, graph.AddKeyframe(odometry->keyframes(), z_world_m));
+        Result<KeyframeUpdate> update = graph.AddKeyframe(odometry->keyframes(), z_world_m);
+        return Joined(name, std::move(update), CountsOf(graph));
     }
 
-    // What a graph update did, logged (on the caller's thread) and counted.
-    Result<KeyframeUpdate> Joined(const std::string& name, Result<KeyframeUpdate> update) {
+    // What a graph update did, logged (on the caller's thread) and counted; `counts` are the
+    // graph's right after it.
+    Result<KeyframeUpdate> Joined(const std::string& name, Result<KeyframeUpdate> update,
+                                  const GraphCounts& counts) {
         if (!update.ok()) return Named(name, update.status());
         for (const backend::LoopCandidate& c : update->candidates) {
             if (!c.accepted) continue;
             Log(LogLevel::kInfo, "loop accepted: keyframe " + std::to_string(c.query) + " -> " +
                                      std::to_string(c.target) + " at " + name);
         }
-        summary.loop_candidates = graph.candidates().size();
-        summary.loops_accepted = graph.accepted();
-        summary.optimizations = graph.optimizations();
-        summary.search_verify_s = graph.search_verify_s();
-        summary.verify_s = graph.verify_s();
-        summary.optimize_s = graph.optimize_s();
+        Count(counts, &summary);
         return update;
     }
 
-    // PipelineConfig::background_graph. Waits for the graph update in flight, if any; const so
-    // that the read-only queries can see the graph, the update itself is handled by Flush().
-    void WaitGraph() const {
-        if (!pending.valid()) return;
-        const Clock::time_point start = Clock::now();
-        pending_update.emplace(pending.get());
-        summary.graph_wait_s += Since(start);
+    static void Count(const GraphCounts& counts, PipelineSummary* out) {
+        out->loop_candidates = counts.loop_candidates;
+        out->loops_accepted = counts.loops_accepted;
+        out->optimizations = counts.optimizations;
+        out->search_verify_s = counts.search_verify_s;
+        out->verify_s = counts.verify_s;
+        out->optimize_s = counts.optimize_s;
     }
 
-    // The finished graph update (WaitGraph) counted and logged, then the scans held for it
-    // fused at its correction, as they would have been without background_graph.
+    // PipelineConfig::background_graph: waits until the worker has finished every queued
+    // update, so that the graph can be read; const for the read-only queries. The finished
+    // updates are handled by TakeFinished().
+    void WaitGraph() const {
+        if (worker) worker->WaitIdle();
+    }
+
+    // PipelineConfig::background_graph: each finished graph update counted and logged, then
+    // the held scans of its submap (and of earlier ones) fused at its keyframe's correction,
+    // as they would have been without background_graph.
+    // A held scan whose keyframe's update was taken before it came (a quick update, or none
+    // before the first keyframe) goes in at once. An error leaves the updates and scans not
+    // yet handled for the next call.
+    Status TakeFinished() {
+        for (GraphWorker::Done& done : worker->TakeDone()) finished.push_back(std::move(done));
+        for (;;) {
+            while (!held.empty() && held.front().step.keyframe_index <= taken_keyframe) {
+                HeldScan h = std::move(held.front());
+                held.pop_front();
+                h.step.T_world_sonar = reported_correction * h.step.T_world_sonar_odometry;
+                SONARMAP_RETURN_IF_ERROR(Integrate(h.scan, h.name, &h.step));
+            }
+            if (finished.empty()) return Status::Ok();
+            GraphWorker::Done done = std::move(finished.front());
+            finished.pop_front();
+            const Result<KeyframeUpdate> update =
+                Joined(done.name, std::move(done.update), done.counts);
+            if (!update.ok()) return update.status();
+            reported_correction = done.correction;
+            taken_keyframe = done.keyframe;
+        }
+    }
+
+    // background_graph: every queued update finished and taken (Finish, UpdateVolume).
     Status Flush() {
         WaitGraph();
-        if (pending_update) {
-            Result<KeyframeUpdate> update = Joined(pending_name, std::move(*pending_update));
-            pending_update.reset();
-            if (!update.ok()) return update.status();
-        }
-        std::vector<HeldScan> scans = std::move(held);
-        held.clear();
-        for (HeldScan& h : scans) {
-            h.step.T_world_sonar = Corrected(h.step.T_world_sonar_odometry);
-            SONARMAP_RETURN_IF_ERROR(Integrate(h.scan, h.name, &h.step));
-        }
-        reported_correction = Corrected(Eigen::Isometry3d::Identity());
+        SONARMAP_RETURN_IF_ERROR(TakeFinished());
+        summary.graph_wait_s = worker->wait_s();
+        assert(held.empty() && "every held scan's keyframe was submitted, so taken");
         return Status::Ok();
-    }
-
-    // The newest keyframe's graph update started on another thread (background_graph; the
-    // previous one flushed first). The graph reads only its own copies of the keyframes.
-    void StartGraph(const std::string& name, const std::optional<double>& z_world_m) {
-        graph_keyframes.push_back(odometry->keyframes().back());
-        pending_name = name;
-        pending = std::async(std::launch::async, [this, z_world_m] {
-            return graph.AddKeyframe(graph_keyframes, z_world_m);
-        });
     }
 
     // PipelineConfig::volume_scan_stride: the keyframe that opens a submap and every stride-th
@@ -221,20 +233,19 @@ struct Pipeline::Impl {
     std::optional<volume::SonarVolume> volume;
     Trajectory T_world_sonar_odometry;
     std::optional<double> previous_stamp_s;
-    mutable PipelineSummary summary;  // graph_wait_s counted by WaitGraph()
+    PipelineSummary summary;
     size_t iterations = 0;
     double points = 0.0;
     bool warned_points_only = false;
     LogCallback log;
-    // background_graph: the graph's keyframes, the update in flight (declared after what it
-    // uses, so that it is joined first on destruction), its result once waited for, and the
-    // scans of its submap.
-    std::vector<frontend::Keyframe> graph_keyframes;
-    std::string pending_name;
-    mutable std::future<Result<KeyframeUpdate>> pending;
-    mutable std::optional<Result<KeyframeUpdate>> pending_update;
-    std::vector<HeldScan> held;
-    Eigen::Isometry3d reported_correction = Eigen::Isometry3d::Identity();  // of the last flush
+    // background_graph: the scans waiting for their submap's update, the last update taken
+    // (its keyframe, -1 before any, and its correction), and the worker (declared after the
+    // graph it updates, so that it is joined before the graph goes).
+    std::deque<HeldScan> held;
+    std::deque<GraphWorker::Done> finished;  // taken from the worker, not yet handled
+    int taken_keyframe = -1;
+    Eigen::Isometry3d reported_correction = Eigen::Isometry3d::Identity();
+    std::unique_ptr<GraphWorker> worker;
 };
 
 Result<Pipeline> Pipeline::Create(const PipelineConfig& config) {
@@ -243,6 +254,10 @@ Result<Pipeline> Pipeline::Create(const PipelineConfig& config) {
     Result<LoopGraph> graph = LoopGraph::Create(config.EffectiveGraph());
     if (!graph.ok()) return graph.status();
     auto impl = std::make_unique<Impl>(config, std::move(graph).value());
+    if (config.background_graph) {
+        impl->worker = std::make_unique<GraphWorker>(
+            &impl->graph, static_cast<size_t>(config.background_graph_queue));
+    }
     if (config.volume) {
         Result<volume::SonarVolume> volume =
             volume::SonarVolume::Create(config.EffectiveVolume(), config.sensor);
@@ -314,13 +329,12 @@ Result<PipelineStep> Pipeline::PushScan(Scan scan) {
     // 2. A keyframe joins the graph: loops for it, an optimisation per accepted loop. In the
     // background (PipelineConfig::background_graph) the scans wait for their submap's update.
     const std::optional<double> z_world_m = use_depth ? aiding.z_world_depth_m : std::nullopt;
-    if (s.config.background_graph) {
-        if (odometry->keyframe) {
-            SONARMAP_RETURN_IF_ERROR(s.Flush());
-            s.StartGraph(name, z_world_m);
-        }
-        step.T_world_sonar = s.reported_correction * odometry->T_world_sonar;
+    if (s.worker) {
+        if (odometry->keyframe) s.worker->Submit(s.odometry->keyframes().back(), z_world_m, name);
         s.held.push_back({std::move(scan), name, step});
+        SONARMAP_RETURN_IF_ERROR(s.TakeFinished());
+        s.summary.graph_wait_s = s.worker->wait_s();
+        step.T_world_sonar = s.reported_correction * odometry->T_world_sonar;
         return step;
     }
     if (odometry->keyframe) {
@@ -341,7 +355,7 @@ Result<PipelineStep> Pipeline::PushScan(Scan scan) {
 
 Status Pipeline::UpdateVolume() {
     Impl& s = *impl_;
-    if (s.config.background_graph) SONARMAP_RETURN_IF_ERROR(s.Flush());
+    if (s.worker) SONARMAP_RETURN_IF_ERROR(s.Flush());
     if (!s.volume) return Status::Ok();
     const std::vector<Eigen::Isometry3d>& T_world_keyframe = s.graph.T_world_keyframe();
     // A submap moved by less than a tenth of a voxel (or 0.05 deg, 1.3 cm at 15 m) cannot
@@ -378,10 +392,10 @@ Status Pipeline::Finish() {
     Impl& s = *impl_;
     if (s.summary.finished) return InvalidArgument("Finish() was already called");
     if (s.T_world_sonar_odometry.empty()) return InvalidArgument("no scans: nothing to finish");
-    if (s.config.background_graph) SONARMAP_RETURN_IF_ERROR(s.Flush());
-    const Result<KeyframeUpdate> deferred = s.Joined(
-        "the end", s.graph.SearchDeferred(s.config.background_graph ? s.graph_keyframes
-                                                                    : s.odometry->keyframes()));
+    if (s.worker) SONARMAP_RETURN_IF_ERROR(s.Flush());
+    Result<KeyframeUpdate> searched = s.graph.SearchDeferred(s.GraphKeyframes());
+    const Result<KeyframeUpdate> deferred =
+        s.Joined("the end", std::move(searched), CountsOf(s.graph));
     if (!deferred.ok()) return deferred.status();
     SONARMAP_RETURN_IF_ERROR(s.graph.Optimize());
     s.summary.optimizations = s.graph.optimizations();
@@ -442,13 +456,9 @@ const volume::SonarVolume* Pipeline::volume() const {
 PipelineSummary Pipeline::Summary() const {
     impl_->WaitGraph();
     PipelineSummary summary = impl_->summary;
-    const LoopGraph& graph = impl_->graph;  // as far as it has got, background or not
-    summary.loop_candidates = graph.candidates().size();
-    summary.loops_accepted = graph.accepted();
-    summary.optimizations = graph.optimizations();
-    summary.search_verify_s = graph.search_verify_s();
-    summary.verify_s = graph.verify_s();
-    summary.optimize_s = graph.optimize_s();
+    // The graph as far as it has got, background or not.
+    Impl::Count(CountsOf(impl_->graph), &summary);
+    if (impl_->worker) summary.graph_wait_s = impl_->worker->wait_s();
     if (impl_->volume) {
         const volume::VolumeStats stats = impl_->volume->Stats();
         summary.volume_memory_bytes = stats.grid_memory_bytes + stats.stored_scan_bytes;

@@ -24,11 +24,12 @@
 // corrections of the keyframes around each scan (engine/loop_graph.hpp); with keyframes 1 m apart
 // the two differ by a fraction of the correction between neighbouring keyframes.
 //
-// Offline, PipelineConfig::background_graph runs each keyframe's loop search and optimisation
-// on another thread while the odometry registers the scans after it (the odometry does not
-// depend on the graph); the scans of a submap wait for their keyframe's update and are then
-// fused exactly as without it, so results are the same, and the loop search no longer adds to
-// the wall time when a core is free for it.
+// Offline, PipelineConfig::background_graph runs the keyframes' loop search and optimisation
+// on another thread while the odometry registers the scans after them (the odometry does not
+// depend on the graph), up to background_graph_queue keyframes behind (engine/graph_worker.hpp);
+// the scans of a submap wait for their keyframe's update and are then fused exactly as without
+// it, so results are the same, and the loop search no longer adds to the wall time when a core
+// is free for it.
 //
 // Not thread-safe: one caller at a time. Errors are values; the pipeline never prints, it
 // logs through the callback set with SetLogCallback.
@@ -92,8 +93,9 @@ struct PipelineSummary {
     double optimize_s = 0.0;
     double integrate_s = 0.0;  // online integration and rebuilds
     double mesh_s = 0.0;       // the last ExtractMesh()
-    // With PipelineConfig::background_graph: time the caller's thread waited for the graph
-    // (the rest of search_verify_s and optimize_s ran alongside the odometry).
+    // With PipelineConfig::background_graph: time the caller's thread waited for the graph, at
+    // a full queue or for a query (the rest of search_verify_s and optimize_s ran alongside the
+    // odometry).
     double graph_wait_s = 0.0;
     size_t volume_memory_bytes = 0;  // grids and stored scans
     bool finished = false;

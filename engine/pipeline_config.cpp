@@ -52,6 +52,9 @@ bool PipelineConfig::IsValid(std::string* why) const {
         // The message names the part already.
     } else if (background_graph && update_volume_on_loop) {
         problem = "background_graph cannot update the volume on every loop (update_volume_on_loop)";
+    } else if (background_graph_queue < 1) {
+        problem =
+            "background_graph_queue must be >= 1, got " + std::to_string(background_graph_queue);
     } else if (volume_scan_stride < 1) {
         problem = "volume_scan_stride must be >= 1, got " + std::to_string(volume_scan_stride);
     } else if (volume && !EffectiveVolume().IsValid(&problem)) {

@@ -48,11 +48,20 @@ struct PipelineConfig {
     // thread while the odometry registers the scans after it; a keyframe's scans wait for its
     // update and are then fused at its correction, so the trajectory, the loops and the map are
     // the ones the pipeline gives without it. What changes is when: PushScan reports
-    // T_world_sonar corrected as of the previous keyframe's update (0 loop candidates and loops
-    // accepted on the step), the scans join the volume at the next keyframe, and logs come at the
-    // next keyframe. The read-only queries (CurrentPose, CorrectedTrajectory, Summary, ...) wait
-    // for the update in flight. Not with update_volume_on_loop. `sonarmap map` turns it on.
+    // T_world_sonar corrected as of the last update finished (0 loop candidates and loops
+    // accepted on the step), the scans join the volume and logs come once their keyframe's
+    // update has finished. The read-only queries (CurrentPose, CorrectedTrajectory, Summary,
+    // ...) wait for the updates queued. Not with update_volume_on_loop. `sonarmap map` turns it
+    // on.
     bool background_graph = false;
+    // With background_graph: how many keyframes' updates may be unfinished (queued or running)
+    // before a new keyframe waits (engine/graph_worker.hpp). 1 waits for the previous
+    // keyframe's update at each keyframe. A loop's verification and optimisation take far
+    // longer than the odometry between two keyframes; a queue absorbs those bursts. Each
+    // keyframe behind holds its submap's scans in memory (about 15 scans at 1 m between
+    // keyframes, 80 kB each at 256 x 64 with strength): 16 is about 20 MB. Results are the same
+    // for any value.
+    int background_graph_queue = 16;
     // Fuses every volume_scan_stride-th scan of a submap, counted from the keyframe that opens
     // it (always fused: its pose anchors the submap); the scans between still feed the odometry
     // and the trajectory. 1 = every scan. At 5 Hz and ~0.3 m/s consecutive scans are ~6 cm

@@ -75,6 +75,9 @@ class PipelineTest : public ::testing::Test {
         config.defer_volume = true;
         return config;
     }
+    // The BackgroundGraphGivesTheSameTrajectoryLoopsAndMap test at one queue length.
+    void ExpectBackgroundGraphLikeOffline(int queue);
+
     static fs::path* dir_;
     static Pipeline* offline_;
     static std::vector<std::string>* log_;
@@ -300,13 +303,22 @@ TEST_F(PipelineTest, VolumeScanStrideFusesTheKeyframesAndEveryNthScan) {
 }
 
 // PipelineConfig::background_graph: the graph runs alongside the odometry, and the results are
-// the ones of the pipeline without it, bit for bit.
+// the ones of the pipeline without it, bit for bit, whether each keyframe waits for the previous
+// keyframe's update (queue 1) or the graph may fall behind (the default queue).
 TEST_F(PipelineTest, BackgroundGraphGivesTheSameTrajectoryLoopsAndMap) {
+    for (const int queue : {1, PipelineConfig{}.background_graph_queue}) {
+        SCOPED_TRACE("background_graph_queue " + std::to_string(queue));
+        ExpectBackgroundGraphLikeOffline(queue);
+    }
+}
+
+void PipelineTest::ExpectBackgroundGraphLikeOffline(int queue) {
     ASSERT_NE(offline_, nullptr);
     const auto dataset = io::Dataset::Open(dir_->string());
     ASSERT_TRUE(dataset.ok());
     PipelineConfig config = DeferredVolumeConfig(*dataset);
     config.background_graph = true;
+    config.background_graph_queue = queue;
     auto background = Pipeline::Create(config);
     ASSERT_TRUE(background.ok()) << background.status().ToString();
     std::vector<std::string> log;
@@ -337,6 +349,10 @@ TEST_F(PipelineTest, BackgroundGraphGivesTheSameTrajectoryLoopsAndMap) {
     std::string why;
     EXPECT_FALSE(config.IsValid(&why));
     EXPECT_NE(why.find("background_graph"), std::string::npos) << why;
+    config.update_volume_on_loop = false;
+    config.background_graph_queue = 0;
+    EXPECT_FALSE(config.IsValid(&why));
+    EXPECT_NE(why.find("background_graph_queue"), std::string::npos) << why;
 }
 
 TEST(PipelineConfigTest, VolumeScanStrideBelowOneIsRefused) {

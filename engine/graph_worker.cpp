@@ -1,0 +1,99 @@
+#include "engine/graph_worker.hpp"
+
+#include <chrono>
+#include <utility>
+
+namespace sonarmap::engine {
+
+GraphCounts CountsOf(const LoopGraph& graph) {
+    GraphCounts counts;
+    counts.loop_candidates = graph.candidates().size();
+    counts.loops_accepted = graph.accepted();
+    counts.optimizations = graph.optimizations();
+    counts.search_verify_s = graph.search_verify_s();
+    counts.verify_s = graph.verify_s();
+    counts.optimize_s = graph.optimize_s();
+    return counts;
+}
+
+GraphWorker::GraphWorker(LoopGraph* graph, size_t queue)
+    : graph_(graph), queue_(queue < 1 ? 1 : queue), thread_([this] { Run(); }) {}
+
+GraphWorker::~GraphWorker() {
+    {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        stopping_ = true;
+    }
+    changed_.notify_all();
+    thread_.join();
+}
+
+size_t GraphWorker::Unfinished() const { return jobs_.size() + (running_job_ ? 1 : 0); }
+
+void GraphWorker::Submit(frontend::Keyframe keyframe, std::optional<double> z_world_m,
+                         std::string name) {
+    const auto start = std::chrono::steady_clock::now();
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return Unfinished() < queue_; });
+    wait_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    jobs_.push_back({std::move(keyframe), z_world_m, std::move(name)});
+    ++submitted_;
+    lock.unlock();
+    changed_.notify_all();
+}
+
+std::vector<GraphWorker::Done> GraphWorker::TakeDone() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<Done> done = std::move(done_);
+    done_.clear();
+    return done;
+}
+
+void GraphWorker::WaitIdle() {
+    const auto start = std::chrono::steady_clock::now();
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return Unfinished() == 0; });
+    wait_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void GraphWorker::Run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+        // Queued updates are finished before stopping: the caller may still take them.
+        changed_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
+        if (jobs_.empty()) return;
+        Job job = std::move(jobs_.front());
+        jobs_.pop_front();
+        running_job_ = true;
+        lock.unlock();
+        Done done = Update(std::move(job));
+        lock.lock();
+        done_.push_back(std::move(done));
+        running_job_ = false;
+        changed_.notify_all();
+    }
+}
+
+GraphWorker::Done GraphWorker::Update(Job&& job) {
+    Done done;
+    done.name = std::move(job.name);
+    done.keyframe = static_cast<int>(keyframes_.size());
+    keyframes_.push_back(std::move(job.keyframe));
+    if (failed_) {
+        done.update = Status(failed_->code(),
+                             "not added to the graph after an earlier "
+                             "keyframe's update failed: " +
+                                 failed_->message());
+    } else {
+        done.update = graph_->AddKeyframe(keyframes_, job.z_world_m);
+        if (!done.update.ok()) failed_ = done.update.status();
+    }
+    if (done.update.ok() && graph_->KeyframeCount() == keyframes_.size()) {
+        done.correction =
+            graph_->T_world_keyframe().back() * keyframes_.back().T_world_sonar.inverse();
+    }
+    done.counts = CountsOf(*graph_);
+    return done;
+}
+
+}  // namespace sonarmap::engine
