@@ -1,6 +1,9 @@
 #include "engine/graph_worker.hpp"
 
 #include <chrono>
+#include <exception>
+#include <new>
+#include <string>
 #include <utility>
 
 namespace sonarmap::engine {
@@ -85,7 +88,15 @@ GraphWorker::Done GraphWorker::Update(Job&& job) {
                              "keyframe's update failed: " +
                                  failed_->message());
     } else {
-        done.update = graph_->AddKeyframe(keyframes_, job.z_world_m);
+        // An exception must not end the process from this thread: it becomes the update's
+        // error (on the caller's thread, std::async used to rethrow it).
+        try {
+            done.update = graph_->AddKeyframe(keyframes_, job.z_world_m);
+        } catch (const std::bad_alloc&) {
+            done.update = Status(ErrorCode::kInternal, "loop graph: out of memory");
+        } catch (const std::exception& e) {
+            done.update = Status(ErrorCode::kInternal, std::string("loop graph: ") + e.what());
+        }
         if (!done.update.ok()) failed_ = done.update.status();
     }
     if (done.update.ok() && graph_->KeyframeCount() == keyframes_.size()) {

@@ -62,7 +62,8 @@ class GraphWorker {
 
     // Queues keyframe number KeyframeCount() (its pose, scan and aids as the odometry took it)
     // with its depth-derived z; first waits while `queue` updates are unfinished. After an
-    // update failed the later ones are not run: they finish with its error, saying so.
+    // update failed (an error, or an exception caught as kInternal) the later ones are not
+    // run: they finish with its error, saying so.
     void Submit(frontend::Keyframe keyframe, std::optional<double> z_world_m, std::string name);
     // The updates finished since the last call, in keyframe order; does not wait.
     std::vector<Done> TakeDone();
