@@ -75,8 +75,9 @@ class PipelineTest : public ::testing::Test {
         config.defer_volume = true;
         return config;
     }
-    // The BackgroundGraphGivesTheSameTrajectoryLoopsAndMap test at one queue length.
-    void ExpectBackgroundGraphLikeOffline(int queue);
+    // The BackgroundGraphGivesTheSameTrajectoryLoopsAndMap test at one queue length, with or
+    // without a CurrentPose() query after every scan.
+    void ExpectBackgroundGraphLikeOffline(int queue, bool query_every_scan);
 
     static fs::path* dir_;
     static Pipeline* offline_;
@@ -304,15 +305,19 @@ TEST_F(PipelineTest, VolumeScanStrideFusesTheKeyframesAndEveryNthScan) {
 
 // PipelineConfig::background_graph: the graph runs alongside the odometry, and the results are
 // the ones of the pipeline without it, bit for bit, whether each keyframe waits for the previous
-// keyframe's update (queue 1) or the graph may fall behind (the default queue).
+// keyframe's update (queue 1) or the graph may fall behind (the default queue). With a pose
+// query after every scan, as an online caller makes, each keyframe's update has finished before
+// the next scan comes: its submap's later scans must still be fused at its correction.
 TEST_F(PipelineTest, BackgroundGraphGivesTheSameTrajectoryLoopsAndMap) {
-    for (const int queue : {1, PipelineConfig{}.background_graph_queue}) {
-        SCOPED_TRACE("background_graph_queue " + std::to_string(queue));
-        ExpectBackgroundGraphLikeOffline(queue);
+    const int queue = PipelineConfig{}.background_graph_queue;
+    for (const auto& [q, query] : {std::pair{1, false}, {queue, false}, {queue, true}}) {
+        SCOPED_TRACE("background_graph_queue " + std::to_string(q) +
+                     (query ? ", a query after every scan" : ""));
+        ExpectBackgroundGraphLikeOffline(q, query);
     }
 }
 
-void PipelineTest::ExpectBackgroundGraphLikeOffline(int queue) {
+void PipelineTest::ExpectBackgroundGraphLikeOffline(int queue, bool query_every_scan) {
     ASSERT_NE(offline_, nullptr);
     const auto dataset = io::Dataset::Open(dir_->string());
     ASSERT_TRUE(dataset.ok());
@@ -323,8 +328,13 @@ void PipelineTest::ExpectBackgroundGraphLikeOffline(int queue) {
     ASSERT_TRUE(background.ok()) << background.status().ToString();
     std::vector<std::string> log;
     background->SetLogCallback([&log](LogLevel, const std::string& m) { log.push_back(m); });
-    ASSERT_TRUE(RunDataset(*dataset, &*background).ok());
-    // Mid-run queries wait for the update in flight.
+    Pipeline* pipeline = &*background;
+    ASSERT_TRUE(RunDataset(*dataset, pipeline, [&](size_t, size_t, const PipelineStep&) {
+                    if (query_every_scan) {
+                        EXPECT_TRUE(pipeline->CurrentPose().has_value());
+                    }
+                }).ok());
+    // Mid-run queries wait for the updates queued.
     EXPECT_EQ(background->KeyframePoses().size(), background->keyframes().size());
     ASSERT_TRUE(background->Finish().ok());
 
