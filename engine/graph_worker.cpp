@@ -1,5 +1,7 @@
 #include "engine/graph_worker.hpp"
 
+#include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <exception>
 #include <new>
@@ -20,7 +22,11 @@ GraphCounts CountsOf(const LoopGraph& graph) {
 }
 
 GraphWorker::GraphWorker(LoopGraph* graph, size_t queue)
-    : graph_(graph), queue_(queue < 1 ? 1 : queue), thread_([this] { Run(); }) {}
+    : graph_(graph), queue_(std::max<size_t>(queue, 1)), thread_([this] { Run(); }) {
+    // Misuse (PipelineConfig::IsValid refuses a queue of 0); a release build takes 1 rather
+    // than wait forever in Submit().
+    assert(graph != nullptr && queue >= 1);
+}
 
 GraphWorker::~GraphWorker() {
     {

@@ -53,8 +53,8 @@ class GraphWorker {
         GraphCounts counts;  // of the graph right after the update
     };
 
-    // `graph` is borrowed and must outlive the worker; `queue` >= 1 updates may be unfinished
-    // at a time (1: each keyframe waits for the previous keyframe's update).
+    // `graph` is borrowed and must outlive the worker (not null); `queue` >= 1 updates may be
+    // unfinished at a time (1: each keyframe waits for the previous keyframe's update).
     GraphWorker(LoopGraph* graph, size_t queue);
     ~GraphWorker();  // finishes the queued updates, then joins the thread
     GraphWorker(const GraphWorker&) = delete;
