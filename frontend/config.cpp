@@ -74,6 +74,7 @@ const std::map<std::string, Key>& Keys() {
         SONARMAP_KEY(registration, cv_convergence_step, double),
         SONARMAP_KEY(registration, cv_max_extrapolation, double),
         SONARMAP_KEY(registration, cv_max_iterations, int),
+        SONARMAP_KEY(registration, cv_keys_in_vio_gaps, bool),
         SONARMAP_KEY(registration, min_points, int),
         SONARMAP_KEY(registration, min_correspondences, int),
         SONARMAP_KEY(threshold, initial_threshold_m, double),

@@ -73,6 +73,14 @@ struct RegistrationConfig {
     double cv_convergence_step = 3e-4;
     double cv_max_extrapolation = 10.0;
     int cv_max_iterations = 60;
+    // A VIO run's gap scans (the VIO has nothing, Eq. (8) predicts) register with the four cv_
+    // keys too, for the reason above: there the guess is constant velocity, not the VIO. Fusion
+    // RTE, false -> true, seed 1: container 1.921 -> 1.295 % (its 3 s gap at the door: heading
+    // error after it +8.2 -> +3.3 deg), pier 0.680 -> 0.385 %, cavern 0.088 -> 0.085 %, 700 m
+    // cave 0.398 -> 0.413 %; seed 2 / 3: pier 0.421 -> 0.418 / 0.338 -> 0.338, cavern 0.132 ->
+    // 0.132 / 0.131 -> 0.131, cave 0.343 -> 0.338 / 0.404 -> 0.414 (docs/benchmarks.md,
+    // "Session 21"). Converging on every fusion scan instead was measured and not kept.
+    bool cv_keys_in_vio_gaps = true;
     // Residual: point-to-point (KISS-ICP) by default; point-to-plane against the local map's
     // voxel normals where a voxel is planar (no residual elsewhere) as an option. See
     // docs/odometry.md for the measured difference.

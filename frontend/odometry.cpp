@@ -11,10 +11,11 @@
 namespace sonarmap::frontend {
 namespace {
 
-// Sonar-only runs (constant-velocity prior) register with the cv_ keys (config.hpp).
-RegistrationConfig RegistrationFor(const OdometryConfig& config) {
+// Sonar-only runs (constant-velocity prior) register with the cv_ keys (config.hpp), and so do
+// a VIO run's gap scans (cv_keys_in_vio_gaps).
+RegistrationConfig RegistrationFor(const OdometryConfig& config, bool constant_velocity) {
     RegistrationConfig registration = config.registration;
-    if (config.prior.kind == PriorKind::kConstantVelocity) {
+    if (constant_velocity) {
         registration.converge_on_remaining = registration.cv_converge_on_remaining;
         registration.convergence_step = registration.cv_convergence_step;
         registration.max_extrapolation = registration.cv_max_extrapolation;
@@ -34,7 +35,8 @@ Eigen::Isometry3d Orthonormalized(Eigen::Isometry3d T) {
 Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
                    const Eigen::Isometry3d& T_world_sonar_first)
     : config_(config),
-      registration_(RegistrationFor(config)),
+      registration_(RegistrationFor(config, config.prior.kind == PriorKind::kConstantVelocity)),
+      gap_registration_(RegistrationFor(config, true)),
       sensor_(sensor),
       directions_(PixelDirections(sensor)),
       T_world_sonar_first_(T_world_sonar_first),
@@ -115,9 +117,11 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         if (aiding.up_sonar && config_.prior.gravity_weight > 0.0) {
             residuals.gravity = GravityObservation{*aiding.up_sonar, config_.prior.gravity_weight};
         }
-        const RegistrationResult reg =
-            RegisterScan(points, map_, T_pred, threshold_.MaxCorrespondenceM(),
-                         threshold_.KernelM(), registration_, residuals);
+        const RegistrationResult reg = RegisterScan(
+            points, map_, T_pred, threshold_.MaxCorrespondenceM(), threshold_.KernelM(),
+            step.fallback && config_.registration.cv_keys_in_vio_gaps ? gap_registration_
+                                                                      : registration_,
+            residuals);
         step.iterations = reg.iterations;
         step.correspondences = reg.correspondences;
         if (reg.correspondences >= config_.registration.min_correspondences &&

@@ -64,7 +64,8 @@ class Odometry {
     Eigen::Isometry3d Predict(const std::optional<Eigen::Isometry3d>& vio_increment) const;
 
     OdometryConfig config_;
-    RegistrationConfig registration_;  // config_.registration with the cv_ keys when sonar-only
+    RegistrationConfig registration_;      // config_.registration with the cv_ keys when sonar-only
+    RegistrationConfig gap_registration_;  // with the cv_ keys, for a VIO run's gap scans
     SensorModel sensor_;
     std::vector<Eigen::Vector3d> directions_;  // PixelDirections(sensor_)
     Eigen::Isometry3d T_world_sonar_first_;

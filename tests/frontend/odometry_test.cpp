@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <variant>
@@ -118,6 +119,49 @@ TEST_F(OdometryRunTest, SonarOnlyRegistersWithTheConstantVelocitySettings) {
     const auto aided = engine::RunOdometry(*dataset, config);
     ASSERT_TRUE(aided.ok()) << aided.status().ToString();
     EXPECT_GT(aided->summary.mean_iterations, 2.0);
+}
+
+// A VIO run's gap scans register with the cv_ settings too (cv_keys_in_vio_gaps): the run's own
+// scans, the true increments as the VIO, a 4 s gap in the middle. With max_iterations 1 and
+// cv_max_iterations 60, only the gap scans may take more than one step, and only when the key
+// is on.
+TEST_F(OdometryRunTest, VioGapScansRegisterWithTheConstantVelocitySettings) {
+    const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+    const Result<Trajectory> truth = dataset->LoadGroundTruth();
+    ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+    const size_t gap_begin = 150, gap_end = 170;
+    auto run = [&](bool cv_keys_in_gaps, int* gap_multi_step, int* aided_multi_step) {
+        OdometryConfig config;
+        config.prior.kind = PriorKind::kVio;
+        config.registration.max_iterations = 1;
+        config.registration.cv_max_iterations = 60;
+        config.registration.cv_keys_in_vio_gaps = cv_keys_in_gaps;
+        std::optional<Eigen::Isometry3d> previous;
+        Odometry odometry(config, dataset->info().sensor);
+        *gap_multi_step = *aided_multi_step = 0;
+        for (size_t i = 0; i < 200; ++i) {
+            const Result<Scan> scan = dataset->LoadScan(i);
+            ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+            const std::optional<Eigen::Isometry3d> pose = truth->Interpolate(scan->stamp_s, 0.1);
+            ASSERT_TRUE(pose.has_value()) << i;
+            ScanAiding aiding;
+            const bool in_gap = i >= gap_begin && i < gap_end;
+            if (previous && !in_gap) aiding.vio_increment = previous->inverse() * *pose;
+            previous = pose;
+            const Result<OdometryStep> step = odometry.Register(*scan, aiding);
+            ASSERT_TRUE(step.ok()) << step.status().ToString();
+            ASSERT_EQ(step->fallback, in_gap) << i;
+            if (step->iterations > 1) ++(in_gap ? *gap_multi_step : *aided_multi_step);
+        }
+    };
+    int gap_multi_step = 0, aided_multi_step = 0;
+    run(true, &gap_multi_step, &aided_multi_step);
+    EXPECT_GE(gap_multi_step, 10);  // of the 20 gap scans
+    EXPECT_EQ(aided_multi_step, 0);
+    run(false, &gap_multi_step, &aided_multi_step);
+    EXPECT_EQ(gap_multi_step, 0);
+    EXPECT_EQ(aided_multi_step, 0);
 }
 
 TEST_F(OdometryRunTest, VioPriorOnADatasetWithoutOneIsAnError) {
