@@ -37,6 +37,7 @@
 
 #include <Eigen/Geometry>
 #include <functional>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -175,7 +176,13 @@ class Pipeline {
     // (corrected, every scan), odometry.tum, keyframes.csv (optimised), loops.csv and
     // report.json, and with the volume on mesh.ply and map.vdb. Call after Finish() for the
     // final map; before it, the files hold the state so far.
-    [[nodiscard]] Status Save(const std::string& out_dir, const SaveOptions& options = {});
+    // map.vdb (a few hundred MB for a long dive, compressed on one core: ~4.5 s for the 700 m
+    // cave) is written on its own thread while the rest is. With `map_vdb_written` null, Save
+    // waits for it. Otherwise Save returns once the other files are written (or one failed)
+    // and *map_vdb_written is the pending write's status: the caller must wait on it before
+    // the pipeline is used again or destroyed, as the write reads the volume.
+    [[nodiscard]] Status Save(const std::string& out_dir, const SaveOptions& options = {},
+                              std::future<Status>* map_vdb_written = nullptr);
 
   private:
     struct Impl;

@@ -1,5 +1,6 @@
 // Pipeline::Save: the files of `sonarmap map` from the pipeline's public state.
 #include <filesystem>
+#include <future>
 #include <nlohmann/json.hpp>
 
 #include "engine/config_json.hpp"
@@ -14,11 +15,21 @@
 
 namespace sonarmap::engine {
 
-Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
+Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options,
+                      std::future<Status>* map_vdb_written) {
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec) return IoError(out_dir + ": cannot create the folder: " + ec.message());
     const std::string out = out_dir + "/";
+    // map.vdb is written while the rest is: the grids are only read, here and by the meshing.
+    // Without `map_vdb_written`, a failed write below still waits for it (the future's
+    // destructor).
+    std::future<Status> vdb_saved;
+    if (volume() != nullptr) {
+        vdb_saved = std::async(std::launch::async,
+                               [this, path = out + "map.vdb"] { return volume()->Save(path); });
+    }
+    if (map_vdb_written != nullptr) *map_vdb_written = std::move(vdb_saved);  // theirs to wait
     const Trajectory corrected = CorrectedTrajectory();
     SONARMAP_RETURN_IF_ERROR(io::WriteTum(out + "odometry.tum", OdometryTrajectory()));
     SONARMAP_RETURN_IF_ERROR(io::WriteTum(out + "trajectory.tum", corrected));
@@ -48,7 +59,6 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
         const TriangleMesh mesh = ExtractMesh();
         SONARMAP_RETURN_IF_ERROR(io::WritePlyMesh(out + "mesh.ply", mesh));
         SONARMAP_RETURN_IF_ERROR(UpdateGeorefSidecar(out + "mesh.ply", options.origin));
-        SONARMAP_RETURN_IF_ERROR(volume()->Save(out + "map.vdb"));
         report["mesh_vertices"] = mesh.vertices.size();
         report["mesh_triangles"] = mesh.triangles.size();
     }
@@ -91,7 +101,8 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options) {
         if (before.ok()) report["odometry_metrics"] = TrajectoryMetricsJson(*before);
         if (after.ok()) report["trajectory_metrics"] = TrajectoryMetricsJson(*after);
     }
-    return io::WriteFileAtomically(out + "report.json", report.dump(2) + "\n");
+    SONARMAP_RETURN_IF_ERROR(io::WriteFileAtomically(out + "report.json", report.dump(2) + "\n"));
+    return vdb_saved.valid() ? vdb_saved.get() : Status::Ok();
 }
 
 }  // namespace sonarmap::engine

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -118,8 +119,17 @@ int RunMap(const MapArgs& args) {
     }
     save.wall_s = Since(start);  // mapping and the final optimisation; not meshing or writing
     save.cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-    const Status saved = pipeline->Save(args.out_dir, save);
-    if (!saved.ok()) return Fail(saved);
+    // map.vdb is still being written while the summary is printed and the pictures are drawn
+    // (they read the other files); the command waits for it before it reports success.
+    std::future<Status> map_vdb_written;
+    const Status saved = pipeline->Save(args.out_dir, save, &map_vdb_written);
+    const auto wait_for_map_vdb = [&map_vdb_written] {
+        return map_vdb_written.valid() ? map_vdb_written.get() : Status::Ok();
+    };
+    if (!saved.ok()) {
+        (void)wait_for_map_vdb();
+        return Fail(saved);
+    }
 
     const engine::PipelineSummary s = pipeline->Summary();
     const Trajectory& odometry = pipeline->OdometryTrajectory();
@@ -149,6 +159,8 @@ int RunMap(const MapArgs& args) {
         render.quiet = args.quiet;
         RenderPictures("map: warning: no pictures", render);
     }
+    const Status vdb_saved = wait_for_map_vdb();
+    if (!vdb_saved.ok()) return Fail(vdb_saved);
     return kExitOk;
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -235,6 +236,26 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     ASSERT_TRUE(reloaded.ok()) << reloaded.status().ToString();
     EXPECT_EQ(frontend::OdometryConfigEntries(*reloaded),
               frontend::OdometryConfigEntries(odometry));
+
+    // map.vdb left to finish after Save returns (as `sonarmap map` does): once waited for, it
+    // holds the same map as the one Save waited for.
+    const fs::path pending_out = TempDir("save_pending");
+    fs::remove_all(pending_out);
+    std::future<Status> map_vdb_written;
+    ASSERT_TRUE(pipeline->Save(pending_out.string(), {}, &map_vdb_written).ok());
+    ASSERT_TRUE(map_vdb_written.valid()) << "the volume is on: a map.vdb is being written";
+    const Status written = map_vdb_written.get();
+    ASSERT_TRUE(written.ok()) << written.ToString();
+    const auto waited = volume::SonarVolume::Load((out / "map.vdb").string());
+    const auto pending = volume::SonarVolume::Load((pending_out / "map.vdb").string());
+    ASSERT_TRUE(waited.ok()) << waited.status().ToString();
+    ASSERT_TRUE(pending.ok()) << pending.status().ToString();
+    EXPECT_GT(waited->Stats().tsdf_voxels, 0u);
+    EXPECT_EQ(pending->Stats().tsdf_voxels, waited->Stats().tsdf_voxels);
+    EXPECT_EQ(pending->Stats().occupancy_leaves, waited->Stats().occupancy_leaves);
+    EXPECT_EQ(pending->Stats().grid_memory_bytes, waited->Stats().grid_memory_bytes);
+    EXPECT_EQ(fs::file_size(pending_out / "mesh.ply"), fs::file_size(out / "mesh.ply"));
+    fs::remove_all(pending_out);
     fs::remove_all(out);
 }
 
