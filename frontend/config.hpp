@@ -79,7 +79,9 @@ struct RegistrationConfig {
     // error after it +8.2 -> +3.3 deg), pier 0.680 -> 0.385 %, cavern 0.088 -> 0.085 %, 700 m
     // cave 0.398 -> 0.413 %; seed 2 / 3: pier 0.421 -> 0.418 / 0.338 -> 0.338, cavern 0.132 ->
     // 0.132 / 0.131 -> 0.131, cave 0.343 -> 0.338 / 0.404 -> 0.414 (docs/benchmarks.md,
-    // "Session 21"). Converging on every fusion scan instead was measured and not kept.
+    // "Session 21"). Converging on every fusion scan instead was measured and not kept. With
+    // depth on the gain is gone (container 1.904 -> 1.976 %, pier 0.637 -> 0.675 %): the depth
+    // residual slows the convergence, and the cv_ stop comes too soon there.
     bool cv_keys_in_vio_gaps = true;
     // Residual: point-to-point (KISS-ICP) by default; point-to-plane against the local map's
     // voxel normals where a voxel is planar (no residual elsewhere) as an option. See
