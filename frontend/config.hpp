@@ -81,7 +81,9 @@ struct RegistrationConfig {
     // 0.132 / 0.131 -> 0.131, cave 0.343 -> 0.338 / 0.404 -> 0.414 (docs/benchmarks.md,
     // "Session 21"). Converging on every fusion scan instead was measured and not kept. With
     // depth on the gain is gone (container 1.904 -> 1.976 %, pier 0.637 -> 0.675 %): the depth
-    // residual slows the convergence, and the cv_ stop comes too soon there.
+    // residual slows the convergence, and the cv_ stop comes too soon there. A deeper stop
+    // (1e-4, 200 iterations) swings the other way without depth (pier 0.385 -> 1.045 %): a gap's
+    // outcome is sensitive to where its scans stop.
     bool cv_keys_in_vio_gaps = true;
     // Residual: point-to-point (KISS-ICP) by default; point-to-plane against the local map's
     // voxel normals where a voxel is planar (no residual elsewhere) as an option. See
