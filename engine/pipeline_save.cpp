@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <future>
 #include <nlohmann/json.hpp>
+#include <system_error>
 
 #include "engine/config_json.hpp"
 #include "engine/georef.hpp"
@@ -26,8 +27,14 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options,
     // destructor).
     std::future<Status> vdb_saved;
     if (volume() != nullptr) {
-        vdb_saved = std::async(std::launch::async,
-                               [this, path = out + "map.vdb"] { return volume()->Save(path); });
+        const auto write = [this, path = out + "map.vdb"] { return volume()->Save(path); };
+        try {
+            vdb_saved = std::async(std::launch::async, write);
+        } catch (const std::system_error&) {  // no thread to be had: write it here instead
+            std::promise<Status> written;
+            written.set_value(write());
+            vdb_saved = written.get_future();
+        }
     }
     if (map_vdb_written != nullptr) *map_vdb_written = std::move(vdb_saved);  // theirs to wait
     const Trajectory corrected = CorrectedTrajectory();
