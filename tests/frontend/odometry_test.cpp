@@ -352,6 +352,7 @@ TEST(OdometryConfigTest, TheWrittenConfigReadsBackKeyByKey) {
         expected[k].second = moved;
         EXPECT_EQ(OdometryConfigEntries(*loaded), expected) << name;
     }
+    fs::remove_all(dir);
 }
 
 TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
