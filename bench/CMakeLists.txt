@@ -16,6 +16,12 @@ if(octomap_FOUND)
 endif()
 sonarmap_warnings(volume_bench)
 
+# Where a loop match's error comes from, on a simulated dive (docs/benchmarks.md, Session 22).
+add_executable(loop_probe loop_probe.cpp)
+target_link_libraries(loop_probe PRIVATE sonarmap::backend sonarmap::frontend sonarmap::io
+                                         CLI11::CLI11)
+sonarmap_warnings(loop_probe)
+
 add_executable(odometry_bench odometry_bench.cpp)
 target_link_libraries(odometry_bench PRIVATE sonarmap::frontend sonarmap::sim benchmark::benchmark)
 sonarmap_warnings(odometry_bench)
