@@ -10,7 +10,8 @@
 //
 // Q and T are keyframe numbers (loops.csv's `query` and `target`). The keyframes' scans come
 // from DATASET, their poses from RUN_DIR/keyframes.csv (the run's final estimates),
-// groundtruth.tum (truth) or RUN_DIR/odometry.tum. Ranges: as reported; only the direct pixels
+// groundtruth.tum (truth) or RUN_DIR/odometry.tum; the match starts from the same poses (so
+// from the true relative pose with --windows truth). Ranges: as reported; only the direct pixels
 // (the labels); or each direct pixel's axis ray-cast against the truth mesh. The truth mesh's
 // triangle labels (material ids, sim/materials.hpp) pick the pixels kept (--keep-materials)
 // and, with direct ranges, those given their true range (--truth-materials).
