@@ -174,6 +174,9 @@ int main(int argc, char** argv) {
     if (!keep.ok()) return Fail(keep.status());
     const Result<std::set<int>> true_range = ParseIds(args.truth_materials);
     if (!true_range.ok()) return Fail(true_range.status());
+    if (!true_range->empty() && args.ranges != "direct") {
+        return Fail(InvalidArgument("--truth-materials goes with --ranges direct"));
+    }
 
     // The keyframes: scan index and estimate from keyframes.csv (qx qy qz qw).
     const std::string keyframes_path = args.run_dir + "/keyframes.csv";
