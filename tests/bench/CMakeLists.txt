@@ -14,3 +14,11 @@ if(TARGET sonarmap_bench)
         DEPS sonarmap::render sonarmap::core nlohmann_json::nlohmann_json)
     target_include_directories(bench_report_test PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
+
+# bench/loop_probe: its range-bias table on a short simulated pier, and its bad-input errors.
+if(TARGET loop_probe)
+    add_test(NAME bench.loop_probe
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loop_probe.sh $<TARGET_FILE:sonarmap>
+                     $<TARGET_FILE:loop_probe> ${CMAKE_CURRENT_BINARY_DIR}/loop_probe)
+    set_tests_properties(bench.loop_probe PROPERTIES TIMEOUT 120)
+endif()
