@@ -87,6 +87,7 @@ struct Edge {
     int a, b;
     Eigen::Isometry3d T_a_b;
     Matrix6d sqrt_information;
+    bool in_graph = true;  // loops: false once removed
 };
 
 struct DepthFactor {
@@ -205,6 +206,44 @@ Status PoseGraph::AddTiltFactor(int id, const Eigen::Vector3d& up_in_node, doubl
 
 size_t PoseGraph::LoopEdgeCount() const { return impl_->loops.size(); }
 
+PoseGraph::LoopResidual PoseGraph::LoopEdgeResidual(size_t loop_index) const {
+    const Edge& edge = impl_->loops.at(loop_index);
+    const Eigen::Isometry3d E =
+        edge.T_a_b.inverse() * (NodePose(edge.a).inverse() * NodePose(edge.b));
+    LoopResidual residual;
+    residual.translation_m = E.translation().norm();
+    residual.rotation_deg = Eigen::AngleAxisd(E.linear()).angle() * 180.0 / M_PI;
+    return residual;
+}
+
+std::optional<size_t> PoseGraph::WorstLoopOver(double max_rotation_deg,
+                                               double max_translation_m) const {
+    std::optional<size_t> worst;
+    double worst_score = 1.0;
+    for (size_t i = 0; i < impl_->loops.size(); ++i) {
+        if (!impl_->loops[i].in_graph) continue;
+        const LoopResidual r = LoopEdgeResidual(i);
+        const double score =
+            std::max(max_rotation_deg > 0.0 ? r.rotation_deg / max_rotation_deg : 0.0,
+                     max_translation_m > 0.0 ? r.translation_m / max_translation_m : 0.0);
+        if (score > worst_score) {
+            worst = i;
+            worst_score = score;
+        }
+    }
+    return worst;
+}
+
+bool PoseGraph::RemoveLoopEdge(size_t loop_index) {
+    if (!LoopEdgeInGraph(loop_index)) return false;
+    impl_->loops[loop_index].in_graph = false;
+    return true;
+}
+
+bool PoseGraph::LoopEdgeInGraph(size_t loop_index) const {
+    return loop_index < impl_->loops.size() && impl_->loops[loop_index].in_graph;
+}
+
 double PoseGraph::LoopResidualSigmas(size_t loop_index) const {
     const Edge& edge = impl_->loops.at(loop_index);
     const Node& a = impl_->nodes[edge.a];
@@ -243,6 +282,7 @@ Result<PoseGraphSummary> PoseGraph::Optimize(const PoseGraphOptions& options) {
         };
         for (const Edge& edge : impl_->odometry) add_edge(edge, nullptr);
         for (const Edge& edge : impl_->loops) {
+            if (!edge.in_graph) continue;
             add_edge(edge, pass == 0 ? static_cast<ceres::LossFunction*>(
                                            new ceres::HuberLoss(options.loop_loss_scale))
                                      : new ceres::CauchyLoss(options.loop_loss_scale));

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,7 +69,23 @@ class PoseGraph {
     // The world's up measured in node `id`'s frame (unit length; normalised here), standard
     // deviation sigma_rad of its direction (roll and pitch from gravity).
     [[nodiscard]] Status AddTiltFactor(int id, const Eigen::Vector3d& up_in_node, double sigma_rad);
-    size_t LoopEdgeCount() const;
+    size_t LoopEdgeCount() const;  // added so far, taken out or not (the ids are 0, 1, ...)
+
+    // Loop edge `loop_index` at the current poses: E = T_ab^-1 (T_world_a^-1 T_world_b), the
+    // translation and rotation by which the graph misses the measurement.
+    struct LoopResidual {
+        double translation_m = 0.0;
+        double rotation_deg = 0.0;
+    };
+    LoopResidual LoopEdgeResidual(size_t loop_index) const;
+    // The loop edge in the graph whose residual scores worst above 1, where the score is
+    // max(rotation_deg / max_rotation_deg, translation_m / max_translation_m) and a limit of 0
+    // leaves its term out; none when every loop scores 1 or less.
+    std::optional<size_t> WorstLoopOver(double max_rotation_deg, double max_translation_m) const;
+    // Takes loop edge `loop_index` out of the graph (the later optimisations leave it out; its
+    // id stays taken). False when there is no such loop edge in the graph.
+    bool RemoveLoopEdge(size_t loop_index);
+    bool LoopEdgeInGraph(size_t loop_index) const;
 
     [[nodiscard]] Result<PoseGraphSummary> Optimize(const PoseGraphOptions& options);
 

@@ -14,6 +14,7 @@ GraphCounts CountsOf(const LoopGraph& graph) {
     GraphCounts counts;
     counts.loop_candidates = graph.candidates().size();
     counts.loops_accepted = graph.accepted();
+    counts.loops_pruned = graph.pruned();
     counts.optimizations = graph.optimizations();
     counts.search_verify_s = graph.search_verify_s();
     counts.verify_s = graph.verify_s();

@@ -33,7 +33,8 @@ namespace sonarmap::engine {
 // What a LoopGraph has done so far (its counters, copied so they can cross threads).
 struct GraphCounts {
     size_t loop_candidates = 0;
-    int loops_accepted = 0;
+    int loops_accepted = 0;  // in the graph now
+    int loops_pruned = 0;    // accepted, then taken out (LoopGraph::pruned)
     int optimizations = 0;
     double search_verify_s = 0.0;
     double verify_s = 0.0;

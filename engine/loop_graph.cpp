@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "engine/sensor_aiding.hpp"
 
@@ -33,6 +34,13 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
         problem = "pose graph: loop and depth sigmas must be positive";
     } else if (!(tilt_sigma_deg >= 0.0) || !std::isfinite(tilt_sigma_deg)) {
         problem = "pose graph: tilt_sigma_deg must be finite and not negative";
+    } else if (!(prune_residual_deg >= 0.0) || !std::isfinite(prune_residual_deg) ||
+               !(prune_residual_deg_no_gravity >= 0.0) ||
+               !std::isfinite(prune_residual_deg_no_gravity) || !(prune_residual_m >= 0.0) ||
+               !std::isfinite(prune_residual_m)) {
+        problem =
+            "pose graph: prune_residual_deg, prune_residual_deg_no_gravity and prune_residual_m "
+            "must be finite and not negative (0: off)";
     }
     if (why != nullptr) *why = problem;
     return problem.empty();
@@ -42,7 +50,7 @@ struct LoopGraph::Impl {
     explicit Impl(const LoopGraphConfig& c)
         : config(c), closer(c.loops), deferred_keyframes(c.loops.QueryWindow()) {}
 
-    Status OptimizeAll() {
+    Status Solve() {
         const auto start = std::chrono::steady_clock::now();
         const Result<backend::PoseGraphSummary> summary = graph.Optimize(config.graph);
         if (!summary.ok()) return summary.status();
@@ -50,6 +58,34 @@ struct LoopGraph::Impl {
         optimize_s += Seconds(start);
         for (size_t k = 0; k < estimate.size(); ++k) {
             estimate[k] = graph.NodePose(static_cast<int>(k));
+        }
+        return Status::Ok();
+    }
+
+    // An optimisation, then (`prune`) the pruning of the loops it disagrees with (header).
+    Status OptimizeAll(bool prune) {
+        SONARMAP_RETURN_IF_ERROR(Solve());
+        while (prune) {
+            const double limit_deg = config.loops.gravity_aligned_keyframes
+                                         ? config.prune_residual_deg
+                                         : config.prune_residual_deg_no_gravity;
+            const std::optional<size_t> worst =
+                graph.WorstLoopOver(limit_deg, config.prune_residual_m);
+            if (!worst || !graph.RemoveLoopEdge(*worst)) break;
+            const backend::PoseGraph::LoopResidual miss = graph.LoopEdgeResidual(*worst);
+            backend::LoopCandidate& loop = candidates[loop_candidate[*worst]];
+            std::ostringstream why;
+            why.precision(3);
+            why << "pruned: the optimised graph misses it by " << miss.translation_m << " m / "
+                << miss.rotation_deg << " deg (limit";
+            if (limit_deg > 0.0) why << " " << limit_deg << " deg";
+            if (config.prune_residual_m > 0.0) why << " " << config.prune_residual_m << " m";
+            why << ")";
+            loop.accepted = false;
+            loop.reason = why.str();
+            --accepted;
+            ++pruned;
+            SONARMAP_RETURN_IF_ERROR(Solve());
         }
         return Status::Ok();
     }
@@ -72,9 +108,10 @@ struct LoopGraph::Impl {
             SONARMAP_RETURN_IF_ERROR(graph.AddLoopEdge(
                 candidate.target, candidate.query, candidate.T_target_query,
                 config.loop_information_from_icp ? candidate.information : fixed_information));
+            loop_candidate.push_back(candidates.size() - 1);
             ++accepted;
             ++update->accepted;
-            SONARMAP_RETURN_IF_ERROR(OptimizeAll());
+            SONARMAP_RETURN_IF_ERROR(OptimizeAll(config.prune_online));
         }
         return Status::Ok();
     }
@@ -86,7 +123,9 @@ struct LoopGraph::Impl {
     std::vector<Eigen::Isometry3d> estimate;  // T_world_keyframe
     std::vector<double> path_m;               // odometry path length at each keyframe
     std::vector<backend::LoopCandidate> candidates;
+    std::vector<size_t> loop_candidate;  // per loop edge id of `graph`: its entry in `candidates`
     int accepted = 0;
+    int pruned = 0;
     int optimizations = 0;
     double search_verify_s = 0.0;
     double verify_s = 0.0;  // of search_verify_s: the candidates' verification
@@ -172,7 +211,7 @@ Result<KeyframeUpdate> LoopGraph::SearchDeferred(const std::vector<frontend::Key
 
 Status LoopGraph::Optimize() {
     if (impl_->estimate.empty()) return InvalidArgument("no keyframes: nothing to optimise");
-    return impl_->OptimizeAll();
+    return impl_->OptimizeAll(true);
 }
 
 size_t LoopGraph::KeyframeCount() const { return impl_->estimate.size(); }
@@ -183,6 +222,7 @@ const std::vector<backend::LoopCandidate>& LoopGraph::candidates() const {
     return impl_->candidates;
 }
 int LoopGraph::accepted() const { return impl_->accepted; }
+int LoopGraph::pruned() const { return impl_->pruned; }
 int LoopGraph::optimizations() const { return impl_->optimizations; }
 double LoopGraph::search_verify_s() const { return impl_->search_verify_s; }
 double LoopGraph::verify_s() const { return impl_->verify_s; }
@@ -241,6 +281,7 @@ Result<LoopGraphResult> CloseLoops(const OdometryRunResult& odometry,
     result.T_world_keyframe = graph->T_world_keyframe();
     result.candidates = graph->candidates();
     result.accepted = graph->accepted();
+    result.pruned = graph->pruned();
     result.optimizations = graph->optimizations();
     result.search_verify_s = graph->search_verify_s();
     result.verify_s = graph->verify_s();

@@ -13,6 +13,12 @@
 //             + odometry_sigma_deg_per_unaided u                    (diagonal information)
 // Loop edges: the ICP Hessian's information (or loop_sigma_m / loop_sigma_deg) under the pose
 // graph's robust loss.
+// Pruning: after each optimisation, the residual of loop edge a -> b, E = T_ab^-1 T_a^-1 T_b at
+// the optimised poses, scores s = max(angle(E) / prune_residual_deg, |t(E)| / prune_residual_m)
+// (a term whose limit is 0 left out). While the worst loop scores above 1 it is taken out of
+// the graph (its candidate rejected, saying why) and the graph optimised again. A loop alone
+// in its part of the graph is fitted almost exactly; one that the odometry and the other loops
+// contradict keeps a residual the robust loss only down-weights.
 // Depth factors (optional) on each keyframe: z = z_surface - depth(t), depth_sigma_m.
 // Tilt factors (gravity-aligned keyframes): R_k^T e_z = the odometry keyframe's, tilt_sigma_deg.
 // Scan poses: with C_k = T_opt,k T_odo,k^-1 the correction of keyframe k, a scan at time t
@@ -61,6 +67,15 @@ struct LoopGraphConfig {
     // ATE 0.177 -> 0.104 m, cavern mesh 0.0153 -> 0.0144 m; false loops cave 0 -> 0, cavern
     // 0 -> 0, pier 0 -> 1, container 7 -> 6 (docs/benchmarks.md, "Session 16").
     double tilt_sigma_deg = 0.02;
+    // Pruning of loops the optimised graph disagrees with (header); both 0: off. The angle
+    // limit holds with gravity-aligned keyframes (loops.gravity_aligned_keyframes, fusion);
+    // without gravity, prune_residual_deg_no_gravity does: loops then fix roll about a
+    // tunnel's axis poorly, and a true loop of the 60 m test cave keeps 1.6 deg.
+    double prune_residual_deg = 0.75;
+    double prune_residual_deg_no_gravity = 0.0;
+    double prune_residual_m = 0.3;
+    // Prune after every optimisation (true), or only after the final one (LoopGraph::Optimize).
+    bool prune_online = false;
 
     // Also checks that loops.min_keyframe_gap exceeds loops.submap_window: a target's submap
     // (t - w .. t + w) must be complete when the query keyframe arrives.
@@ -111,7 +126,8 @@ class LoopGraph {
     const std::vector<Eigen::Isometry3d>& T_world_keyframe() const;
     // Every candidate tried, in order.
     const std::vector<backend::LoopCandidate>& candidates() const;
-    int accepted() const;
+    int accepted() const;  // in the graph now: accepted, less those pruned since
+    int pruned() const;    // accepted, then pruned (header)
     int optimizations() const;
     double search_verify_s() const;  // inside the loop search and verification
     double verify_s() const;         // of it, inside the candidates' verification
@@ -134,6 +150,7 @@ struct LoopGraphResult {
     std::vector<Eigen::Isometry3d> T_world_keyframe;  // optimised
     std::vector<backend::LoopCandidate> candidates;   // every candidate tried, in order
     int accepted = 0;
+    int pruned = 0;
     int optimizations = 0;
     double search_verify_s = 0.0;
     double verify_s = 0.0;  // of search_verify_s: the candidates' verification

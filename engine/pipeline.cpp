@@ -125,6 +125,7 @@ struct Pipeline::Impl {
     static void Count(const GraphCounts& counts, PipelineSummary* out) {
         out->loop_candidates = counts.loop_candidates;
         out->loops_accepted = counts.loops_accepted;
+        out->loops_pruned = counts.loops_pruned;
         out->optimizations = counts.optimizations;
         out->search_verify_s = counts.search_verify_s;
         out->verify_s = counts.verify_s;

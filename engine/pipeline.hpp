@@ -80,7 +80,8 @@ struct PipelineStep {
 struct PipelineSummary {
     OdometryRunSummary odometry;  // wall_s unused here
     size_t loop_candidates = 0;
-    int loops_accepted = 0;
+    int loops_accepted = 0;  // in the graph at the end
+    int loops_pruned = 0;    // accepted, then taken out again (engine/loop_graph.hpp)
     int optimizations = 0;
     size_t integrated_scans = 0;
     size_t strided_out_scans = 0;  // not fused: PipelineConfig::volume_scan_stride

@@ -159,6 +159,9 @@ const std::pair<const char*, double LoopGraphConfig::*> kGraphReals[] = {
     {"loop_sigma_deg", &LoopGraphConfig::loop_sigma_deg},
     {"depth_sigma_m", &LoopGraphConfig::depth_sigma_m},
     {"tilt_sigma_deg", &LoopGraphConfig::tilt_sigma_deg},
+    {"prune_residual_deg", &LoopGraphConfig::prune_residual_deg},
+    {"prune_residual_deg_no_gravity", &LoopGraphConfig::prune_residual_deg_no_gravity},
+    {"prune_residual_m", &LoopGraphConfig::prune_residual_m},
 };
 const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"search_radius_m", &LoopConfig::search_radius_m},
@@ -248,6 +251,9 @@ Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphCon
         if (key == "loop_information_from_icp") {
             known = true;
             ok = Scalar(entry.second, &graph->loop_information_from_icp);
+        } else if (key == "prune_online") {
+            known = true;
+            ok = Scalar(entry.second, &graph->prune_online);
         } else if (key == "loop_closure") {
             SONARMAP_RETURN_IF_ERROR(ParseLoopClosure(entry.second, where, &graph->loops));
             continue;
@@ -269,6 +275,7 @@ nlohmann::json GraphConfigJson(const LoopGraphConfig& graph) {
     nlohmann::json j;
     for (const auto& [name, field] : kGraphReals) j[name] = graph.*field;
     j["loop_information_from_icp"] = graph.loop_information_from_icp;
+    j["prune_online"] = graph.prune_online;
     nlohmann::json& loops = j["loop_closure"];
     for (const auto& [name, field] : kLoopReals) loops[name] = graph.loops.*field;
     for (const auto& [name, field] : kLoopIntegers) loops[name] = graph.loops.*field;

@@ -81,6 +81,7 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options,
     odometry_report["mean_points"] = s.odometry.mean_points;
     report["loop_candidates"] = s.loop_candidates;
     report["loops_accepted"] = s.loops_accepted;
+    report["loops_pruned"] = s.loops_pruned;
     report["optimizations"] = s.optimizations;
     report["volume"] = {{"integrated_scans", s.integrated_scans},
                         {"scan_stride", config.volume_scan_stride},

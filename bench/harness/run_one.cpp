@@ -143,6 +143,7 @@ Result<json> RunPipeline(const RunSpec& spec, const io::Dataset& dataset,
     j["stages_s"] = StagesJson(s);
     j["loop_candidates"] = s.loop_candidates;
     j["loops_accepted"] = s.loops_accepted;
+    j["loops_pruned"] = s.loops_pruned;
     j["suppressed_multipath"] = s.suppressed_multipath;
     j["volume_memory_bytes"] = s.volume_memory_bytes;
     j["trajectory"] = TrajectoryJson(eval->trajectory);

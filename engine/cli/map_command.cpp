@@ -137,8 +137,8 @@ int RunMap(const MapArgs& args) {
     std::printf("mapped %zu scans (%zu keyframes) in %.1f s (%.1fx real time, %.1f s CPU)\n",
                 s.odometry.scans, s.odometry.keyframes, save.wall_s,
                 save.wall_s > 0.0 ? duration_s / save.wall_s : 0.0, save.cpu_s);
-    std::printf("  loops: %zu candidates, %d accepted; %d optimisations\n", s.loop_candidates,
-                s.loops_accepted, s.optimizations);
+    std::printf("  loops: %zu candidates, %d accepted (%d more pruned); %d optimisations\n",
+                s.loop_candidates, s.loops_accepted, s.loops_pruned, s.optimizations);
     if (truth) {
         const auto before = engine::EvaluateTrajectory(odometry, *truth);
         const auto after = engine::EvaluateTrajectory(pipeline->CorrectedTrajectory(), *truth);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
 namespace sonarmap::backend {
@@ -98,6 +99,39 @@ TEST(PoseGraphTest, RobustLossDownWeightsAWrongLoop) {
     // After the robust solve the good loops fit, the false one stands out.
     for (size_t i = 0; i < 3; ++i) EXPECT_LT(robust.LoopResidualSigmas(i), 20.0);
     EXPECT_GT(robust.LoopResidualSigmas(3), 100.0);
+}
+
+// A loop only 3 deg / 0.3 m off, among three good ones of the same revisit: too near for the
+// robust loss to drop it, but the optimised graph cannot fit it and the good ones at once.
+// WorstLoopOver names it, and once it is out the good loops fit and nothing scores over.
+TEST(PoseGraphTest, TheLoopTheGraphMissesIsNamedAndTakenOut) {
+    const auto truth = Circle(60);
+    const Matrix6d info = InformationFromSigmas(0.05, 0.01);
+    PoseGraph graph;
+    AddDriftingOdometry(truth, 0.004, info, &graph);
+    for (int a : {59, 58, 57}) {
+        const int b = 59 - a;
+        ASSERT_TRUE(graph.AddLoopEdge(a, b, truth[a].inverse() * truth[b], info).ok());
+    }
+    const Eigen::Isometry3d off = Pose({0.3, 0.0, 0.0}, 3.0 * M_PI / 180.0);
+    ASSERT_TRUE(graph.AddLoopEdge(56, 3, truth[56].inverse() * truth[3] * off, info).ok());
+    ASSERT_TRUE(graph.Optimize(PoseGraphOptions{}).ok());
+    EXPECT_GT(graph.LoopEdgeResidual(3).rotation_deg, 0.75);
+    EXPECT_EQ(graph.WorstLoopOver(0.75, 0.0), std::optional<size_t>(3));
+    EXPECT_EQ(graph.WorstLoopOver(0.0, 0.0), std::nullopt) << "both limits 0: no pruning";
+    EXPECT_EQ(graph.WorstLoopOver(10.0, 0.0), std::nullopt);
+    const double before = MaxError(graph, truth);
+
+    ASSERT_TRUE(graph.RemoveLoopEdge(3));
+    EXPECT_FALSE(graph.RemoveLoopEdge(3)) << "already out";
+    EXPECT_FALSE(graph.RemoveLoopEdge(4)) << "no such loop";
+    EXPECT_FALSE(graph.LoopEdgeInGraph(3));
+    EXPECT_TRUE(graph.LoopEdgeInGraph(2));
+    EXPECT_EQ(graph.LoopEdgeCount(), 4u) << "ids stay taken";
+    ASSERT_TRUE(graph.Optimize(PoseGraphOptions{}).ok());
+    EXPECT_EQ(graph.WorstLoopOver(0.75, 0.0), std::nullopt);
+    for (size_t i = 0; i < 3; ++i) EXPECT_LT(graph.LoopEdgeResidual(i).rotation_deg, 0.3) << i;
+    EXPECT_LT(MaxError(graph, truth), 0.5 * before);
 }
 
 TEST(PoseGraphTest, NonDiagonalInformationWeightsAsTheUpperCholeskyFactor) {

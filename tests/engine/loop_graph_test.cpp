@@ -22,7 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A 60 m cave dive, in and back out: the way out revisits the way in.
+// A 60 m cave dive, in and back out: the way out revisits the way in. Its VIO-prior odometry
+// and that closed by the default graph are shared by the tests.
 class LoopGraphTest : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
@@ -34,29 +35,47 @@ class LoopGraphTest : public ::testing::Test {
         options.seed = 1;
         options.length_m = 60.0;
         ASSERT_TRUE(sim::Simulate(options, dir_->string()).ok());
+        const auto dataset = io::Dataset::Open(dir_->string());
+        ASSERT_TRUE(dataset.ok());
+        frontend::OdometryConfig odometry_config;
+        odometry_config.prior.kind = frontend::PriorKind::kVio;
+        auto odometry = RunOdometry(*dataset, odometry_config);
+        ASSERT_TRUE(odometry.ok()) << odometry.status().ToString();
+        odometry_ = new OdometryRunResult(std::move(odometry).value());
+        auto graph = CloseLoops(*odometry_, nullptr, 0.0, LoopGraphConfig{});
+        ASSERT_TRUE(graph.ok()) << graph.status().ToString();
+        graph_ = new LoopGraphResult(std::move(graph).value());
     }
     static void TearDownTestSuite() {
         fs::remove_all(*dir_);
         delete dir_;
+        delete odometry_;
+        delete graph_;
+    }
+    void SetUp() override {
+        ASSERT_NE(odometry_, nullptr);
+        ASSERT_NE(graph_, nullptr);
     }
     static fs::path* dir_;
+    static OdometryRunResult* odometry_;
+    static LoopGraphResult* graph_;
 };
 
 fs::path* LoopGraphTest::dir_ = nullptr;
+OdometryRunResult* LoopGraphTest::odometry_ = nullptr;
+LoopGraphResult* LoopGraphTest::graph_ = nullptr;
 
 TEST_F(LoopGraphTest, ClosesTheRevisitWithTrueLoopsAndCorrectsEveryScan) {
     const auto dataset = io::Dataset::Open(dir_->string());
     ASSERT_TRUE(dataset.ok());
     const auto truth = dataset->LoadGroundTruth();
     ASSERT_TRUE(truth.ok());
-    frontend::OdometryConfig odometry_config;
-    odometry_config.prior.kind = frontend::PriorKind::kVio;
-    const auto odometry = RunOdometry(*dataset, odometry_config);
-    ASSERT_TRUE(odometry.ok()) << odometry.status().ToString();
-
-    const auto graph = CloseLoops(*odometry, nullptr, 0.0, LoopGraphConfig{});
-    ASSERT_TRUE(graph.ok()) << graph.status().ToString();
+    const OdometryRunResult* odometry = odometry_;
+    const LoopGraphResult* graph = graph_;
     EXPECT_GT(graph->accepted, 0) << "the way out must close loops with the way in";
+    // Without gravity the angle limit is off (LoopGraphConfig::prune_residual_deg_no_gravity):
+    // 52 -> 17 keeps 1.6 deg of roll here, and it is a true loop.
+    EXPECT_EQ(graph->pruned, 0) << "true loops on a clean cave fit the optimised graph";
     EXPECT_EQ(graph->optimizations, graph->accepted + 1);
     // Every accepted loop is a true one in translation (the relative pose of the two
     // keyframes' true poses within 0.1 m; the bar for a false loop is 0.5 m).
@@ -112,6 +131,50 @@ TEST_F(LoopGraphTest, ClosesTheRevisitWithTrueLoopsAndCorrectsEveryScan) {
         << "the keyframes given must be the ones added";
 }
 
+// Pruning (engine/loop_graph.hpp) with a limit no real residual meets: after the final
+// optimisation only, the loops come out one by one (one more optimisation each), each
+// rejected saying why; the rest stay accepted. After every optimisation, the count and the
+// candidates agree.
+TEST_F(LoopGraphTest, LoopsTheGraphMissesArePrunedAndSaySo) {
+    const OdometryRunResult* odometry = odometry_;
+    const LoopGraphResult* plain = graph_;
+    ASSERT_GE(plain->accepted, 2);
+
+    LoopGraphConfig config;  // keyframes not gravity-aligned: the no-gravity limit holds
+    config.prune_residual_deg_no_gravity = 1e-9;
+    config.prune_online = false;
+    const auto pruned = CloseLoops(*odometry, nullptr, 0.0, config);
+    ASSERT_TRUE(pruned.ok()) << pruned.status().ToString();
+    EXPECT_GT(pruned->pruned, 0);
+    EXPECT_EQ(pruned->accepted + pruned->pruned, plain->accepted);
+    EXPECT_EQ(pruned->optimizations, plain->optimizations + pruned->pruned);
+    ASSERT_EQ(pruned->candidates.size(), plain->candidates.size());
+    int said = 0;
+    for (size_t i = 0; i < pruned->candidates.size(); ++i) {
+        const backend::LoopCandidate& c = pruned->candidates[i];
+        if (c.reason.rfind("pruned: the optimised graph misses it by ", 0) == 0) {
+            ++said;
+            EXPECT_FALSE(c.accepted);
+            EXPECT_TRUE(plain->candidates[i].accepted) << "only accepted loops are pruned";
+        } else {
+            EXPECT_EQ(c.accepted, plain->candidates[i].accepted) << i;
+        }
+    }
+    EXPECT_EQ(said, pruned->pruned);
+
+    config.prune_online = true;
+    const auto online = CloseLoops(*odometry, nullptr, 0.0, config);
+    ASSERT_TRUE(online.ok()) << online.status().ToString();
+    EXPECT_GT(online->pruned, 0);
+    int online_said = 0, online_accepted = 0;
+    for (const backend::LoopCandidate& c : online->candidates) {
+        online_said += c.reason.rfind("pruned: ", 0) == 0 ? 1 : 0;
+        online_accepted += c.accepted ? 1 : 0;
+    }
+    EXPECT_EQ(online_said, online->pruned);
+    EXPECT_EQ(online_accepted, online->accepted);
+}
+
 TEST(LoopGraphConfigTest, BadConfigurationsAreErrors) {
     OdometryRunResult empty;
     EXPECT_FALSE(CloseLoops(empty, nullptr, 0.0, LoopGraphConfig{}).ok());
@@ -125,6 +188,17 @@ TEST(LoopGraphConfigTest, BadConfigurationsAreErrors) {
         const auto graph = LoopGraph::Create(tilt);
         ASSERT_FALSE(graph.ok()) << bad;
         EXPECT_NE(graph.status().message().find("tilt_sigma_deg"), std::string::npos);
+        for (double LoopGraphConfig::*limit :
+             {&LoopGraphConfig::prune_residual_deg, &LoopGraphConfig::prune_residual_deg_no_gravity,
+              &LoopGraphConfig::prune_residual_m}) {
+            LoopGraphConfig prune;
+            prune.*limit = bad;
+            const auto pruning = LoopGraph::Create(prune);
+            ASSERT_FALSE(pruning.ok()) << bad;
+            EXPECT_NE(pruning.status().message().find(
+                          "prune_residual_deg, prune_residual_deg_no_gravity and prune_residual_m"),
+                      std::string::npos);
+        }
     }
 }
 
@@ -330,7 +404,7 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
     for (const auto& [key, value] : defaults["loop_closure"].items()) {
         keys.emplace_back("loop_closure", key);
     }
-    EXPECT_EQ(keys.size(), 11u + 29u) << "every graph and loop closure setting is reported";
+    EXPECT_EQ(keys.size(), 15u + 29u) << "every graph and loop closure setting is reported";
     for (const auto& [section, key] : keys) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
