@@ -90,6 +90,7 @@ const std::map<std::string, Key>& Keys() {
         SONARMAP_KEY(prior, cv_translation_weight, double),
         SONARMAP_KEY(prior, cv_rotation_weight, double),
         SONARMAP_KEY(prior, cv_tilt_rate_damping, double),
+        SONARMAP_KEY(prior, vio_startup_scans, int),
         SONARMAP_KEY(depth, enabled, bool),
         SONARMAP_KEY(depth, weight, double),
         SONARMAP_KEY(depth, prior_only_gain, double),
@@ -177,6 +178,7 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (!(prior.cv_tilt_rate_damping >= 0.0 && prior.cv_tilt_rate_damping <= 1.0)) {
         return Fail(why, "prior.cv_tilt_rate_damping must be from 0 to 1");
     }
+    if (prior.vio_startup_scans < 0) return Fail(why, "prior.vio_startup_scans must be >= 0");
     for (const double weight :
          {prior.gravity_weight, prior.vio_translation_weight, prior.vio_rotation_weight,
           prior.cv_translation_weight, prior.cv_rotation_weight}) {

@@ -155,6 +155,16 @@ struct MotionPriorConfig {
     // is the better guess. 0.5 was worse than both on the cave (docs/benchmarks.md, "Session
     // 10"). Off by default; for a sonar mounted near level (x and y are roll and pitch).
     double cv_tilt_rate_damping = 0.0;
+    // The first this many scans of a run whose prediction comes from the VIO take that
+    // prediction as their pose, unregistered; the local map is built from them (0: off).
+    // Against a map of one or two scans the ICP snaps each scan onto the last one's sampling
+    // pattern: on the container and the pier the fusion odometry turned 0.4-0.9 deg less than
+    // the truth in its first five scans while the VIO's increments were within 0.01-0.05 deg.
+    // 10 removes that (container_s6: 0.88 -> 0.01 deg after 10 scans), but the runs' RTE
+    // moves with what each VIO gap does later, and over seeds 1-6 it lost more than it gained
+    // on the pier (5 of 6 worse, pier_s1 0.385 -> 0.712 %: its gap at 179 s). Off by default
+    // (docs/benchmarks.md, "Session 23").
+    int vio_startup_scans = 0;
 };
 
 struct DepthConfig {

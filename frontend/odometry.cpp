@@ -95,7 +95,8 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
                           config_.depth.leveling.gain > 0.0;
 
     step.T_world_sonar = T_pred;
-    if (config_.use_sonar && enough_points && !map_.empty()) {
+    step.startup = step.used_vio && scans_ < static_cast<size_t>(config_.prior.vio_startup_scans);
+    if (config_.use_sonar && enough_points && !map_.empty() && !step.startup) {
         RegistrationAiding residuals;
         if (use_depth && !leveling) {
             residuals.depth = DepthObservation{*z_world_depth_m, config_.depth.weight};
@@ -137,7 +138,7 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         double& z = step.T_world_sonar.translation().z();
         z += config_.depth.prior_only_gain * (*z_world_depth_m - z);
     }
-    step.skipped = config_.use_sonar && !first && !step.registered;
+    step.skipped = config_.use_sonar && !first && !step.registered && !step.startup;
     step.T_world_sonar = Orthonormalized(step.T_world_sonar);
     if (leveling) {
         // Eq. (3c): re-level the local world (map, the poses Eq. (8) extrapolates, this pose).

@@ -25,6 +25,7 @@ struct OdometryStep {
     bool skipped = false;     // too few points or correspondences: the pose is the prediction
     bool used_vio = false;    // the prediction came from the VIO increment
     bool fallback = false;    // VIO prior selected but unavailable here: constant velocity used
+    bool startup = false;     // one of prior.vio_startup_scans: the pose is the VIO's prediction
     bool keyframe = false;
     bool releveled = false;  // Eq. (3c) moved the local world after this scan's registration
     int points = 0;          // preprocessed source points

@@ -164,6 +164,60 @@ TEST_F(OdometryRunTest, VioGapScansRegisterWithTheConstantVelocitySettings) {
     EXPECT_EQ(aided_multi_step, 0);
 }
 
+// prior.vio_startup_scans: the first scans of a VIO-aided run are the VIO's prediction, chained
+// exactly and unregistered (not counted as skipped); from then on they register. The VIO here
+// turns 0.5 deg a scan more than the truth, so a registered scan would differ.
+TEST_F(OdometryRunTest, VioStartupScansFollowTheVioUnregistered) {
+    const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+    const Result<Trajectory> truth = dataset->LoadGroundTruth();
+    ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+    const Eigen::Isometry3d extra_turn(
+        Eigen::AngleAxisd(0.5 * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+    for (const int startup : {0, 5}) {
+        OdometryConfig config;
+        config.prior.kind = PriorKind::kVio;
+        config.prior.vio_startup_scans = startup;
+        Odometry odometry(config, dataset->info().sensor);
+        std::optional<Eigen::Isometry3d> previous_truth;
+        Eigen::Isometry3d previous_pose = Eigen::Isometry3d::Identity();
+        for (size_t i = 0; i < 8; ++i) {
+            const Result<Scan> scan = dataset->LoadScan(i);
+            ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+            const std::optional<Eigen::Isometry3d> pose = truth->Interpolate(scan->stamp_s, 0.1);
+            ASSERT_TRUE(pose.has_value()) << i;
+            ScanAiding aiding;
+            if (previous_truth)
+                aiding.vio_increment = previous_truth->inverse() * *pose * extra_turn;
+            previous_truth = pose;
+            const Result<OdometryStep> step = odometry.Register(*scan, aiding);
+            ASSERT_TRUE(step.ok()) << step.status().ToString();
+            const bool expect_startup = i >= 1 && static_cast<int>(i) < startup;
+            EXPECT_EQ(step->startup, expect_startup) << startup << " " << i;
+            EXPECT_FALSE(step->skipped) << startup << " " << i;
+            if (i == 0) continue;
+            EXPECT_EQ(step->registered, !expect_startup) << startup << " " << i;
+            const Eigen::Isometry3d chained = previous_pose * *aiding.vio_increment;
+            const double off_m = (step->T_world_sonar.translation() - chained.translation()).norm();
+            const double off_rad =
+                Eigen::AngleAxisd(chained.linear().transpose() * step->T_world_sonar.linear())
+                    .angle();
+            if (expect_startup) {
+                EXPECT_LT(off_m, 1e-9) << i;
+                EXPECT_LT(off_rad, 1e-9) << i;
+            } else {
+                EXPECT_GT(off_m + off_rad, 1e-6) << "registered: not the prediction itself " << i;
+            }
+            previous_pose = step->T_world_sonar;
+        }
+    }
+    OdometryConfig bad;
+    bad.prior.vio_startup_scans = -1;
+    std::string why;
+    EXPECT_FALSE(bad.IsValid(&why));
+    EXPECT_NE(why.find("prior.vio_startup_scans"), std::string::npos) << why;
+}
+
 TEST_F(OdometryRunTest, VioPriorOnADatasetWithoutOneIsAnError) {
     // The same scans with the prior removed from dataset.yaml.
     const fs::path copy = *dir_ / "no_prior";
