@@ -13,12 +13,16 @@
 //             + odometry_sigma_deg_per_unaided u                    (diagonal information)
 // Loop edges: the ICP Hessian's information (or loop_sigma_m / loop_sigma_deg) under the pose
 // graph's robust loss.
-// Pruning: after each optimisation, the residual of loop edge a -> b, E = T_ab^-1 T_a^-1 T_b at
-// the optimised poses, scores s = max(angle(E) / prune_residual_deg, |t(E)| / prune_residual_m)
-// (a term whose limit is 0 left out). While the worst loop scores above 1 it is taken out of
-// the graph (its candidate rejected, saying why) and the graph optimised again. A loop alone
-// in its part of the graph is fitted almost exactly; one that the odometry and the other loops
-// contradict keeps a residual the robust loss only down-weights.
+// Pruning: after the final optimisation (LoopGraph::Optimize; after every one with
+// prune_online), the residual of loop edge a -> b, E = T_ab^-1 T_a^-1 T_b at the optimised
+// poses, scores s = max(angle(E) / prune_residual_deg, |t(E)| / prune_residual_m) (a term whose
+// limit is 0 left out). While the worst loop scores above 1 it is taken out of the graph (its
+// candidate rejected, saying why) and the graph optimised again. A loop alone in its part of
+// the graph is fitted almost exactly; one that the odometry and the other loops contradict
+// keeps a residual the robust loss only down-weights. A pruned loop stays remembered by the
+// loop closer (its region rule and Eq. C). Fusion PGO, false loops over the twelve seeded
+// runs 5 -> 1; on six held-out container and pier runs 11 -> 5 (docs/benchmarks.md,
+// "Session 23").
 // Depth factors (optional) on each keyframe: z = z_surface - depth(t), depth_sigma_m.
 // Tilt factors (gravity-aligned keyframes): R_k^T e_z = the odometry keyframe's, tilt_sigma_deg.
 // Scan poses: with C_k = T_opt,k T_odo,k^-1 the correction of keyframe k, a scan at time t
@@ -75,6 +79,8 @@ struct LoopGraphConfig {
     double prune_residual_deg_no_gravity = 0.0;
     double prune_residual_m = 0.3;
     // Prune after every optimisation (true), or only after the final one (LoopGraph::Optimize).
+    // Online, over the container and pier runs of seeds 1-3: 5 -> 2 false loops but 3 true ones
+    // pruned and a new false one, as the estimates later windows are built from moved.
     bool prune_online = false;
 
     // Also checks that loops.min_keyframe_gap exceeds loops.submap_window: a target's submap
