@@ -79,7 +79,7 @@ struct LoopGraphConfig {
     double prune_residual_deg_no_gravity = 0.0;
     double prune_residual_m = 0.3;
     // Prune after every optimisation (true), or only after the final one (LoopGraph::Optimize).
-    // Online, over the container and pier runs of seeds 1-3: 5 -> 2 false loops but 3 true ones
+    // Online, over the container and pier runs of seeds 1-3: 5 -> 2 false loops but 5 true ones
     // pruned and a new false one, as the estimates later windows are built from moved.
     bool prune_online = false;
 
