@@ -158,8 +158,8 @@ struct MotionPriorConfig {
     // The first this many scans of a run whose prediction comes from the VIO take that
     // prediction as their pose, unregistered; the local map is built from them (0: off).
     // Against a map of one or two scans the ICP snaps each scan onto the last one's sampling
-    // pattern: on the container and the pier the fusion odometry turned 0.4-0.9 deg less than
-    // the truth in its first five scans while the VIO's increments were within 0.01-0.05 deg.
+    // pattern: in its first five scans the fusion odometry's heading was 0.4-0.9 deg off on the
+    // container (0.15-0.27 deg on the pier) while the VIO's increments were within 0.01-0.05.
     // 10 removes that (container_s6: 0.88 -> 0.01 deg after 10 scans), but the runs' RTE
     // moves with what each VIO gap does later, and over seeds 1-6 it lost more than it gained
     // on the pier (5 of 6 worse, pier_s1 0.385 -> 0.712 %: its gap at 179 s). Off by default
