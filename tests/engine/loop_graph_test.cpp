@@ -23,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // A 60 m cave dive, in and back out: the way out revisits the way in. Its VIO-prior odometry
-// and that closed by the default graph are shared by the tests.
+// and that closed by the default graph are made once, for the test below.
 class LoopGraphTest : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
@@ -65,7 +65,51 @@ fs::path* LoopGraphTest::dir_ = nullptr;
 OdometryRunResult* LoopGraphTest::odometry_ = nullptr;
 LoopGraphResult* LoopGraphTest::graph_ = nullptr;
 
-TEST_F(LoopGraphTest, ClosesTheRevisitWithTrueLoopsAndCorrectsEveryScan) {
+// Pruning (engine/loop_graph.hpp) with a limit no real residual meets: after the final
+// optimisation only, the loops come out one by one (one more optimisation each), each
+// rejected saying why; the rest stay accepted. After every optimisation, the count and the
+// candidates agree.
+// (Called by the test below: ctest runs each test in a process of its own, and the 60 m dive
+// and its odometry cost ~45 s of the suite's CPU.)
+void ExpectPrunedLoopsSaySo(const OdometryRunResult* odometry, const LoopGraphResult* plain) {
+    ASSERT_GE(plain->accepted, 2);
+
+    LoopGraphConfig config;  // keyframes not gravity-aligned: the no-gravity limit holds
+    config.prune_residual_deg_no_gravity = 1e-9;
+    config.prune_online = false;
+    const auto pruned = CloseLoops(*odometry, nullptr, 0.0, config);
+    ASSERT_TRUE(pruned.ok()) << pruned.status().ToString();
+    EXPECT_GT(pruned->pruned, 0);
+    EXPECT_EQ(pruned->accepted + pruned->pruned, plain->accepted);
+    EXPECT_EQ(pruned->optimizations, plain->optimizations + pruned->pruned);
+    ASSERT_EQ(pruned->candidates.size(), plain->candidates.size());
+    int said = 0;
+    for (size_t i = 0; i < pruned->candidates.size(); ++i) {
+        const backend::LoopCandidate& c = pruned->candidates[i];
+        if (c.reason.rfind("pruned: the optimised graph misses it by ", 0) == 0) {
+            ++said;
+            EXPECT_FALSE(c.accepted);
+            EXPECT_TRUE(plain->candidates[i].accepted) << "only accepted loops are pruned";
+        } else {
+            EXPECT_EQ(c.accepted, plain->candidates[i].accepted) << i;
+        }
+    }
+    EXPECT_EQ(said, pruned->pruned);
+
+    config.prune_online = true;
+    const auto online = CloseLoops(*odometry, nullptr, 0.0, config);
+    ASSERT_TRUE(online.ok()) << online.status().ToString();
+    EXPECT_GT(online->pruned, 0);
+    int online_said = 0, online_accepted = 0;
+    for (const backend::LoopCandidate& c : online->candidates) {
+        online_said += c.reason.rfind("pruned: ", 0) == 0 ? 1 : 0;
+        online_accepted += c.accepted ? 1 : 0;
+    }
+    EXPECT_EQ(online_said, online->pruned);
+    EXPECT_EQ(online_accepted, online->accepted);
+}
+
+TEST_F(LoopGraphTest, ClosesTheRevisitWithTrueLoopsCorrectsEveryScanAndPrunes) {
     const auto dataset = io::Dataset::Open(dir_->string());
     ASSERT_TRUE(dataset.ok());
     const auto truth = dataset->LoadGroundTruth();
@@ -129,50 +173,8 @@ TEST_F(LoopGraphTest, ClosesTheRevisitWithTrueLoopsAndCorrectsEveryScan) {
     so_far.pop_back();
     EXPECT_FALSE(by_hand->SearchDeferred(so_far).ok())
         << "the keyframes given must be the ones added";
-}
 
-// Pruning (engine/loop_graph.hpp) with a limit no real residual meets: after the final
-// optimisation only, the loops come out one by one (one more optimisation each), each
-// rejected saying why; the rest stay accepted. After every optimisation, the count and the
-// candidates agree.
-TEST_F(LoopGraphTest, LoopsTheGraphMissesArePrunedAndSaySo) {
-    const OdometryRunResult* odometry = odometry_;
-    const LoopGraphResult* plain = graph_;
-    ASSERT_GE(plain->accepted, 2);
-
-    LoopGraphConfig config;  // keyframes not gravity-aligned: the no-gravity limit holds
-    config.prune_residual_deg_no_gravity = 1e-9;
-    config.prune_online = false;
-    const auto pruned = CloseLoops(*odometry, nullptr, 0.0, config);
-    ASSERT_TRUE(pruned.ok()) << pruned.status().ToString();
-    EXPECT_GT(pruned->pruned, 0);
-    EXPECT_EQ(pruned->accepted + pruned->pruned, plain->accepted);
-    EXPECT_EQ(pruned->optimizations, plain->optimizations + pruned->pruned);
-    ASSERT_EQ(pruned->candidates.size(), plain->candidates.size());
-    int said = 0;
-    for (size_t i = 0; i < pruned->candidates.size(); ++i) {
-        const backend::LoopCandidate& c = pruned->candidates[i];
-        if (c.reason.rfind("pruned: the optimised graph misses it by ", 0) == 0) {
-            ++said;
-            EXPECT_FALSE(c.accepted);
-            EXPECT_TRUE(plain->candidates[i].accepted) << "only accepted loops are pruned";
-        } else {
-            EXPECT_EQ(c.accepted, plain->candidates[i].accepted) << i;
-        }
-    }
-    EXPECT_EQ(said, pruned->pruned);
-
-    config.prune_online = true;
-    const auto online = CloseLoops(*odometry, nullptr, 0.0, config);
-    ASSERT_TRUE(online.ok()) << online.status().ToString();
-    EXPECT_GT(online->pruned, 0);
-    int online_said = 0, online_accepted = 0;
-    for (const backend::LoopCandidate& c : online->candidates) {
-        online_said += c.reason.rfind("pruned: ", 0) == 0 ? 1 : 0;
-        online_accepted += c.accepted ? 1 : 0;
-    }
-    EXPECT_EQ(online_said, online->pruned);
-    EXPECT_EQ(online_accepted, online->accepted);
+    ExpectPrunedLoopsSaySo(odometry, graph);
 }
 
 TEST(LoopGraphConfigTest, BadConfigurationsAreErrors) {
