@@ -149,6 +149,7 @@ struct LoopCandidate {
     int iterations = 0;
     double verify_s = 0.0;  // steady-clock time of its verification (set by LoopCloser::Process)
     bool held = false;      // verified, waiting for a second loop to agree (Eq. C, header)
+    bool pruned = false;    // accepted, then taken out of the pose graph (engine/loop_graph.hpp)
     // Information of the pose graph's loop error [e_p; e_q] (backend/pose_graph.hpp) from the
     // ICP Hessian: weak where the geometry could slide or roll (see LoopInformation).
     Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Identity();

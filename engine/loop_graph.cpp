@@ -82,6 +82,7 @@ struct LoopGraph::Impl {
             if (config.prune_residual_m > 0.0) why << " " << config.prune_residual_m << " m";
             why << ")";
             loop.accepted = false;
+            loop.pruned = true;
             loop.reason = why.str();
             --accepted;
             ++pruned;

@@ -86,8 +86,10 @@ void ExpectPrunedLoopsSaySo(const OdometryRunResult* odometry, const LoopGraphRe
     int said = 0;
     for (size_t i = 0; i < pruned->candidates.size(); ++i) {
         const backend::LoopCandidate& c = pruned->candidates[i];
-        if (c.reason.rfind("pruned: the optimised graph misses it by ", 0) == 0) {
+        if (c.pruned) {
             ++said;
+            EXPECT_EQ(c.reason.rfind("pruned: the optimised graph misses it by ", 0), 0u)
+                << c.reason;
             EXPECT_FALSE(c.accepted);
             EXPECT_TRUE(plain->candidates[i].accepted) << "only accepted loops are pruned";
         } else {
@@ -102,7 +104,7 @@ void ExpectPrunedLoopsSaySo(const OdometryRunResult* odometry, const LoopGraphRe
     EXPECT_GT(online->pruned, 0);
     int online_said = 0, online_accepted = 0;
     for (const backend::LoopCandidate& c : online->candidates) {
-        online_said += c.reason.rfind("pruned: ", 0) == 0 ? 1 : 0;
+        online_said += c.pruned ? 1 : 0;
         online_accepted += c.accepted ? 1 : 0;
     }
     EXPECT_EQ(online_said, online->pruned);
