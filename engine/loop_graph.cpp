@@ -85,7 +85,7 @@ struct LoopGraph::Impl {
             loop.pruned = true;
             loop.reason = why.str();
             --accepted;
-            ++pruned;
+            pruned_loops.push_back(loop_candidate[*worst]);
             SONARMAP_RETURN_IF_ERROR(Solve());
         }
         return Status::Ok();
@@ -126,7 +126,7 @@ struct LoopGraph::Impl {
     std::vector<backend::LoopCandidate> candidates;
     std::vector<size_t> loop_candidate;  // per loop edge id of `graph`: its entry in `candidates`
     int accepted = 0;
-    int pruned = 0;
+    std::vector<size_t> pruned_loops;  // into `candidates`, in pruning order
     int optimizations = 0;
     double search_verify_s = 0.0;
     double verify_s = 0.0;  // of search_verify_s: the candidates' verification
@@ -223,7 +223,8 @@ const std::vector<backend::LoopCandidate>& LoopGraph::candidates() const {
     return impl_->candidates;
 }
 int LoopGraph::accepted() const { return impl_->accepted; }
-int LoopGraph::pruned() const { return impl_->pruned; }
+int LoopGraph::pruned() const { return static_cast<int>(impl_->pruned_loops.size()); }
+const std::vector<size_t>& LoopGraph::pruned_loops() const { return impl_->pruned_loops; }
 int LoopGraph::optimizations() const { return impl_->optimizations; }
 double LoopGraph::search_verify_s() const { return impl_->search_verify_s; }
 double LoopGraph::verify_s() const { return impl_->verify_s; }
@@ -283,6 +284,7 @@ Result<LoopGraphResult> CloseLoops(const OdometryRunResult& odometry,
     result.candidates = graph->candidates();
     result.accepted = graph->accepted();
     result.pruned = graph->pruned();
+    result.pruned_loops = graph->pruned_loops();
     result.optimizations = graph->optimizations();
     result.search_verify_s = graph->search_verify_s();
     result.verify_s = graph->verify_s();

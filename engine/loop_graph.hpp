@@ -134,6 +134,8 @@ class LoopGraph {
     const std::vector<backend::LoopCandidate>& candidates() const;
     int accepted() const;  // in the graph now: accepted, less those pruned since
     int pruned() const;    // accepted, then pruned (header)
+    // The pruned loops as indices into candidates(), in the order they were taken out.
+    const std::vector<size_t>& pruned_loops() const;
     int optimizations() const;
     double search_verify_s() const;  // inside the loop search and verification
     double verify_s() const;         // of it, inside the candidates' verification
@@ -157,6 +159,7 @@ struct LoopGraphResult {
     std::vector<backend::LoopCandidate> candidates;   // every candidate tried, in order
     int accepted = 0;
     int pruned = 0;
+    std::vector<size_t> pruned_loops;  // into `candidates`, in pruning order
     int optimizations = 0;
     double search_verify_s = 0.0;
     double verify_s = 0.0;  // of search_verify_s: the candidates' verification

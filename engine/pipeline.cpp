@@ -398,14 +398,12 @@ Status Pipeline::Finish() {
     const Result<KeyframeUpdate> deferred =
         s.Joined("the end", std::move(searched), CountsOf(s.graph));
     if (!deferred.ok()) return deferred.status();
-    const int pruned_before = s.graph.pruned();
+    const size_t pruned_before = s.graph.pruned_loops().size();
     SONARMAP_RETURN_IF_ERROR(s.graph.Optimize());
-    if (s.graph.pruned() > pruned_before) {
-        for (const backend::LoopCandidate& c : s.graph.candidates()) {
-            if (!c.pruned) continue;
-            s.Log(LogLevel::kInfo, "loop " + std::to_string(c.query) + " -> " +
-                                       std::to_string(c.target) + " " + c.reason);
-        }
+    for (size_t k = pruned_before; k < s.graph.pruned_loops().size(); ++k) {
+        const backend::LoopCandidate& c = s.graph.candidates()[s.graph.pruned_loops()[k]];
+        s.Log(LogLevel::kInfo, "loop " + std::to_string(c.query) + " -> " +
+                                   std::to_string(c.target) + " " + c.reason);
     }
     s.summary.optimizations = s.graph.optimizations();
     s.summary.optimize_s = s.graph.optimize_s();

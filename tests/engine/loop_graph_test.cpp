@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -97,6 +98,15 @@ void ExpectPrunedLoopsSaySo(const OdometryRunResult* odometry, const LoopGraphRe
         }
     }
     EXPECT_EQ(said, pruned->pruned);
+    // The pruning order (what Pipeline::Finish logs) names each pruned loop once.
+    ASSERT_EQ(pruned->pruned_loops.size(), static_cast<size_t>(pruned->pruned));
+    std::vector<size_t> order = pruned->pruned_loops;
+    std::sort(order.begin(), order.end());
+    EXPECT_EQ(std::unique(order.begin(), order.end()), order.end());
+    for (const size_t i : order) {
+        ASSERT_LT(i, pruned->candidates.size());
+        EXPECT_TRUE(pruned->candidates[i].pruned) << i;
+    }
 
     config.prune_online = true;
     const auto online = CloseLoops(*odometry, nullptr, 0.0, config);
