@@ -39,6 +39,16 @@ Status RunDataset(const io::Dataset& dataset, Pipeline* pipeline, const DatasetP
         depth = std::move(loaded).value();
     }
 
+    std::vector<io::GyroSample> gyro;
+    const frontend::MotionPriorConfig& prior = config.odometry.prior;
+    const bool gyro_used =
+        config.mode == MapMode::kFusion ? prior.gyro_in_vio_gaps : prior.gyro_without_vio;
+    if (info.gyro && gyro_used) {
+        Result<std::vector<io::GyroSample>> loaded = dataset.LoadGyro();
+        if (!loaded.ok()) return loaded.status();
+        gyro = std::move(loaded).value();
+    }
+
     const size_t n = max_scans > 0 ? std::min(max_scans, dataset.ScanCount()) : dataset.ScanCount();
     // Scan i + 1 is read and decoded on another thread while scan i is pushed (the dataset's
     // readers are const and hold no shared state).
@@ -46,7 +56,7 @@ Status RunDataset(const io::Dataset& dataset, Pipeline* pipeline, const DatasetP
         return std::async(std::launch::async, [&dataset, i] { return dataset.LoadScan(i); });
     };
     std::future<Result<Scan>> next_scan = load(0);
-    size_t next_prior = 0, next_depth = 0;
+    size_t next_prior = 0, next_depth = 0, next_gyro = 0;
     for (size_t i = 0; i < n; ++i) {
         const double stamp_s = dataset.scans()[i].stamp_s;
         // Up to and including the first sample at or after the scan.
@@ -61,6 +71,12 @@ Status RunDataset(const io::Dataset& dataset, Pipeline* pipeline, const DatasetP
             SONARMAP_RETURN_IF_ERROR(
                 pipeline->PushDepth(depth[next_depth].stamp_s, depth[next_depth].depth_m));
             ++next_depth;
+        }
+        while (next_gyro < gyro.size() &&
+               (next_gyro == 0 || gyro[next_gyro - 1].stamp_s < stamp_s)) {
+            SONARMAP_RETURN_IF_ERROR(
+                pipeline->PushGyro(gyro[next_gyro].stamp_s, gyro[next_gyro].rate_rad_s));
+            ++next_gyro;
         }
         Result<Scan> scan = next_scan.get();
         if (i + 1 < n) next_scan = load(i + 1);

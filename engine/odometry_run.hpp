@@ -24,9 +24,10 @@ namespace sonarmap::engine {
 struct OdometryRunSummary {
     size_t scans = 0;
     size_t registered = 0;
-    size_t skipped = 0;    // too few points or correspondences: pose from the prediction
-    size_t fallbacks = 0;  // VIO selected but gapped or jumping: constant velocity used
-    size_t levelings = 0;  // Eq. (3c) corrections of the local world (sonar-only with depth)
+    size_t skipped = 0;     // too few points or correspondences: pose from the prediction
+    size_t fallbacks = 0;   // VIO selected but gapped or jumping: constant velocity used
+    size_t gyro_scans = 0;  // scans whose predicted rotation came from the gyro
+    size_t levelings = 0;   // Eq. (3c) corrections of the local world (sonar-only with depth)
     size_t keyframes = 0;
     double mean_iterations = 0.0;  // over registered scans
     double mean_points = 0.0;      // preprocessed points per scan

@@ -90,6 +90,7 @@ struct Pipeline::Impl {
         o.registered += step.registered ? 1 : 0;
         o.skipped += step.skipped ? 1 : 0;
         o.fallbacks += step.fallback ? 1 : 0;
+        o.gyro_scans += step.used_gyro ? 1 : 0;
         o.levelings += step.releveled ? 1 : 0;
         if (step.registered) iterations += static_cast<size_t>(step.iterations);
         summary.preprocess_s += step.preprocess_s;
@@ -283,6 +284,11 @@ Status Pipeline::PushPrior(double stamp_s, const Eigen::Isometry3d& T_odom_camer
 Status Pipeline::PushDepth(double stamp_s, double depth_m) {
     if (impl_->summary.finished) return InvalidArgument("depth sample pushed after Finish()");
     return impl_->aiding.PushDepth(stamp_s, depth_m);
+}
+
+Status Pipeline::PushGyro(double stamp_s, const Eigen::Vector3d& rate_rad_s) {
+    if (impl_->summary.finished) return InvalidArgument("gyro sample pushed after Finish()");
+    return impl_->aiding.PushGyro(stamp_s, rate_rad_s);
 }
 
 Result<PipelineStep> Pipeline::PushScan(Scan scan) {

@@ -138,6 +138,10 @@ class Pipeline {
     [[nodiscard]] Status PushPrior(double stamp_s, const Eigen::Isometry3d& T_odom_camera);
     // A pressure depth sample (metres, positive down); same rules. Used when config.depth.
     [[nodiscard]] Status PushDepth(double stamp_s, double depth_m);
+    // A gyro sample: the sonar's angular rate (rad/s, in the sonar frame); same rules, and a
+    // non-finite rate is refused. Used for the rotation of scans without a VIO increment
+    // (frontend::MotionPriorConfig's gyro_* keys).
+    [[nodiscard]] Status PushGyro(double stamp_s, const Eigen::Vector3d& rate_rad_s);
     // One scan: a range image of the configured sensor size (ranges finite, >= 0, 0 = no
     // return) and/or points in the sonar frame (finite). Its stamp must be after the previous
     // scan's. The pipeline numbers scans itself (`scan.index` is replaced by the push order).

@@ -76,6 +76,7 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options,
     odometry_report["registered"] = s.odometry.registered;
     odometry_report["skipped"] = s.odometry.skipped;
     odometry_report["vio_fallbacks"] = s.odometry.fallbacks;
+    odometry_report["gyro_scans"] = s.odometry.gyro_scans;
     odometry_report["depth_levelings"] = s.odometry.levelings;
     odometry_report["mean_iterations"] = s.odometry.mean_iterations;
     odometry_report["mean_points"] = s.odometry.mean_points;

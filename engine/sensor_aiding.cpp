@@ -78,6 +78,51 @@ Status SensorAiding::PushDepth(double stamp_s, double depth_m) {
     return Status::Ok();
 }
 
+Status SensorAiding::PushGyro(double stamp_s, const Eigen::Vector3d& rate_rad_s) {
+    if (!std::isfinite(stamp_s)) return InvalidArgument("gyro sample: the stamp is not finite");
+    if (!gyro_.empty() && !(stamp_s > gyro_.back().stamp_s)) {
+        return InvalidArgument("gyro sample at " + Stamp(stamp_s) +
+                               ": not after the previous one (" + Stamp(gyro_.back().stamp_s) +
+                               ")");
+    }
+    if (!rate_rad_s.allFinite()) {
+        return InvalidArgument("gyro sample at " + Stamp(stamp_s) + ": the rate is not finite");
+    }
+    gyro_.push_back({stamp_s, rate_rad_s});
+    return Status::Ok();
+}
+
+std::optional<Eigen::Matrix3d> SensorAiding::GyroRotation(double from_s, double to_s) const {
+    if (!(to_s > from_s) || gyro_.empty() || gyro_.front().stamp_s > from_s ||
+        gyro_.back().stamp_s < to_s) {
+        return std::nullopt;
+    }
+    auto it = std::upper_bound(gyro_.begin(), gyro_.end(), from_s,
+                               [](double t, const io::GyroSample& s) { return t < s.stamp_s; });
+    --it;  // the last sample at or before from_s
+    const auto rate_at = [](const io::GyroSample& a, const io::GyroSample& b, double t) {
+        const double u = (t - a.stamp_s) / (b.stamp_s - a.stamp_s);
+        return Eigen::Vector3d((1.0 - u) * a.rate_rad_s + u * b.rate_rad_s);
+    };
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    double t = from_s;
+    for (; t < to_s && it + 1 != gyro_.end(); ++it) {
+        const io::GyroSample& a = *it;
+        const io::GyroSample& b = *(it + 1);
+        if (b.stamp_s - a.stamp_s > prior_config_.max_gap_s) return std::nullopt;
+        const double end = std::min(b.stamp_s, to_s);
+        if (end <= t) continue;
+        // The rate at the piece's middle over the piece: exact for a rate linear in time up
+        // to the second-order term of the non-commuting axes.
+        const Eigen::Vector3d w = rate_at(a, b, 0.5 * (t + end)) * (end - t);
+        const double angle = w.norm();
+        if (angle > 0.0) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle));
+        t = end;
+    }
+    if (t < to_s) return std::nullopt;
+    return q.normalized().toRotationMatrix();
+}
+
 std::optional<Eigen::Isometry3d> SensorAiding::OdomSonarAt(double stamp_s) const {
     if (priors_.empty()) return std::nullopt;
     Trajectory window;
@@ -102,12 +147,14 @@ frontend::ScanAiding SensorAiding::ForScan(double stamp_s,
         aiding.up_sonar = vio.UpInSonarAt(stamp_s);
     }
     if (use_depth) aiding.z_world_depth_m = DepthZAt(stamp_s);
+    if (previous_stamp_s) aiding.gyro_rotation = GyroRotation(*previous_stamp_s, stamp_s);
     return aiding;
 }
 
 void SensorAiding::Forget(double stamp_s) {
     KeepFromLastBefore(stamp_s, &priors_);
     KeepFromLastBefore(stamp_s, &depth_);
+    KeepFromLastBefore(stamp_s, &gyro_);
 }
 
 }  // namespace sonarmap::engine

@@ -37,6 +37,8 @@ class SensorAiding {
     // previous sample's, a pose that is not a finite rigid motion, a non-finite depth.
     [[nodiscard]] Status PushPrior(double stamp_s, const Eigen::Isometry3d& T_odom_camera);
     [[nodiscard]] Status PushDepth(double stamp_s, double depth_m);
+    // Angular rate of the sonar (rad/s, sonar frame); also refused: a non-finite rate.
+    [[nodiscard]] Status PushGyro(double stamp_s, const Eigen::Vector3d& rate_rad_s);
 
     bool HasPriors() const { return !priors_.empty(); }
 
@@ -45,9 +47,14 @@ class SensorAiding {
     // The sonar's world z from depth at t, if known.
     std::optional<double> DepthZAt(double stamp_s) const;
 
+    // R_sonar(from)_sonar(to): the gyro's rates integrated over [from_s, to_s] (linear between
+    // samples); empty unless samples cover the interval with no two more than
+    // prior.max_gap_s apart.
+    std::optional<Eigen::Matrix3d> GyroRotation(double from_s, double to_s) const;
+
     // What the odometry gets for a scan at `stamp_s` after one at `previous_stamp_s` (none for
     // the first scan): the VIO increment and the up direction when `use_vio`, the depth z when
-    // `use_depth`.
+    // `use_depth`, the gyro's rotation since the previous scan when there are gyro samples.
     frontend::ScanAiding ForScan(double stamp_s, const std::optional<double>& previous_stamp_s,
                                  bool use_vio, bool use_depth) const;
 
@@ -60,6 +67,7 @@ class SensorAiding {
     double z_surface_m_;
     std::vector<StampedPose> priors_;  // T_odom_camera, increasing stamps
     std::vector<io::DepthSample> depth_;
+    std::vector<io::GyroSample> gyro_;
 };
 
 }  // namespace sonarmap::engine

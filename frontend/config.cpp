@@ -91,6 +91,9 @@ const std::map<std::string, Key>& Keys() {
         SONARMAP_KEY(prior, cv_rotation_weight, double),
         SONARMAP_KEY(prior, cv_tilt_rate_damping, double),
         SONARMAP_KEY(prior, vio_startup_scans, int),
+        SONARMAP_KEY(prior, gyro_in_vio_gaps, bool),
+        SONARMAP_KEY(prior, gyro_without_vio, bool),
+        SONARMAP_KEY(prior, gyro_rotation_weight, double),
         SONARMAP_KEY(depth, enabled, bool),
         SONARMAP_KEY(depth, weight, double),
         SONARMAP_KEY(depth, prior_only_gain, double),
@@ -181,7 +184,7 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (prior.vio_startup_scans < 0) return Fail(why, "prior.vio_startup_scans must be >= 0");
     for (const double weight :
          {prior.gravity_weight, prior.vio_translation_weight, prior.vio_rotation_weight,
-          prior.cv_translation_weight, prior.cv_rotation_weight}) {
+          prior.cv_translation_weight, prior.cv_rotation_weight, prior.gyro_rotation_weight}) {
         if (!(std::isfinite(weight) && weight >= 0.0)) {
             return Fail(why,
                         "prior weights (gravity_weight, *_translation_weight, "

@@ -165,6 +165,18 @@ struct MotionPriorConfig {
     // on the pier (5 of 6 worse, pier_s1 0.385 -> 0.712 %: its gap at 179 s). Off by default
     // (docs/benchmarks.md, "Session 23").
     int vio_startup_scans = 0;
+    // A gyro on the sonar (ScanAiding::gyro_rotation, the rotation its rates integrate to
+    // between two scans) replaces the constant-velocity rotation of Eq. (8) in a VIO run's gaps
+    // (gyro_in_vio_gaps) and, with gyro_without_vio, on every scan of a run without the VIO
+    // ("sonar + gyro": not sonar-only). Eq. (8)'s translation stays. Inside a gap the turn rate
+    // changes (a diver's turn slows or starts) while constant velocity carries the old one on,
+    // and where the view does not fix the heading ICP keeps the error: container_s6 lost
+    // 9-11 deg of heading in one 1.3 s gap (docs/benchmarks.md, "Session 23").
+    bool gyro_in_vio_gaps = true;
+    bool gyro_without_vio = false;
+    // The gyro's rotation on the registration (Eq. 3c of registration.hpp), as the VIO's:
+    // its error over a 0.2 s scan interval is ~0.003 deg of noise and bias.
+    double gyro_rotation_weight = 3e4;
 };
 
 struct DepthConfig {

@@ -46,10 +46,29 @@ Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
       keyframe_selector_(config.keyframes),
       leveler_(config.depth.leveling) {}
 
-Eigen::Isometry3d Odometry::Predict(const std::optional<Eigen::Isometry3d>& vio_increment) const {
+std::optional<Eigen::Matrix3d> Odometry::GyroFor(const ScanAiding& aiding) const {
+    if (aiding.vio_increment || !aiding.gyro_rotation) return std::nullopt;
+    const bool vio_run = config_.prior.kind == PriorKind::kVio;
+    if (vio_run ? !config_.prior.gyro_in_vio_gaps : !config_.prior.gyro_without_vio) {
+        return std::nullopt;
+    }
+    return aiding.gyro_rotation;
+}
+
+Eigen::Isometry3d Odometry::Predict(const std::optional<Eigen::Isometry3d>& vio_increment,
+                                    const std::optional<Eigen::Matrix3d>& gyro_rotation) const {
     if (poses_.empty()) return T_world_sonar_first_;
     if (vio_increment) return poses_.back() * *vio_increment;  // Eq. (10)
-    if (poses_.size() < 2) return poses_.back();
+    if (poses_.size() < 2) {
+        Eigen::Isometry3d T = poses_.back();
+        if (gyro_rotation) T.linear() = T.linear() * *gyro_rotation;
+        return T;
+    }
+    if (gyro_rotation) {  // Eq. (8)'s translation, the gyro's rotation
+        Eigen::Isometry3d increment = poses_[poses_.size() - 2].inverse() * poses_.back();
+        increment.linear() = *gyro_rotation;
+        return poses_.back() * increment;
+    }
     return ConstantVelocityPrediction(poses_[poses_.size() - 2], poses_.back(),
                                       config_.prior.cv_tilt_rate_damping);  // Eq. (8), (8b)
 }
@@ -66,6 +85,14 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         return InvalidArgument("scan " + std::to_string(scan.index) +
                                ": the VIO increment is not a finite rigid motion");
     }
+    if (aiding.gyro_rotation &&
+        !(aiding.gyro_rotation->allFinite() &&
+          (aiding.gyro_rotation->transpose() * *aiding.gyro_rotation - Eigen::Matrix3d::Identity())
+                  .norm() < 1e-6 &&
+          aiding.gyro_rotation->determinant() > 0.0)) {
+        return InvalidArgument("scan " + std::to_string(scan.index) +
+                               ": the gyro rotation is not a finite rotation matrix");
+    }
     if (aiding.up_sonar &&
         !(aiding.up_sonar->allFinite() && std::abs(aiding.up_sonar->norm() - 1.0) < 1e-3)) {
         return InvalidArgument("scan " + std::to_string(scan.index) +
@@ -78,8 +105,10 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
     step.preprocess_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - preprocess_start).count();
     step.points = static_cast<int>(points.size());
-    const Eigen::Isometry3d T_pred = Predict(vio_increment);
+    const std::optional<Eigen::Matrix3d> gyro_rotation = GyroFor(aiding);
+    const Eigen::Isometry3d T_pred = Predict(vio_increment, gyro_rotation);
     step.used_vio = vio_increment.has_value() && !poses_.empty();
+    step.used_gyro = gyro_rotation.has_value() && !poses_.empty();
     step.fallback =
         config_.prior.kind == PriorKind::kVio && !vio_increment.has_value() && !poses_.empty();
     step.threshold_m = threshold_.ThresholdM();
@@ -109,8 +138,9 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
             motion.T_world_sonar = T_pred;
             motion.translation_weight =
                 from_vio ? prior.vio_translation_weight : prior.cv_translation_weight;
-            motion.rotation_weight =
-                from_vio ? prior.vio_rotation_weight : prior.cv_rotation_weight;
+            motion.rotation_weight = from_vio         ? prior.vio_rotation_weight
+                                     : step.used_gyro ? prior.gyro_rotation_weight
+                                                      : prior.cv_rotation_weight;
             if (motion.translation_weight > 0.0 || motion.rotation_weight > 0.0) {
                 residuals.motion = motion;
             }

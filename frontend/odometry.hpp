@@ -26,6 +26,7 @@ struct OdometryStep {
     bool used_vio = false;    // the prediction came from the VIO increment
     bool fallback = false;    // VIO prior selected but unavailable here: constant velocity used
     bool startup = false;     // one of prior.vio_startup_scans: the pose is the VIO's prediction
+    bool used_gyro = false;   // the predicted rotation came from the gyro (prior.gyro_* keys)
     bool keyframe = false;
     bool releveled = false;  // Eq. (3c) moved the local world after this scan's registration
     int points = 0;          // preprocessed source points
@@ -39,6 +40,9 @@ struct OdometryStep {
 struct ScanAiding {
     // T_sonar(n-1)_sonar(n) from VioPrior::Increment; empty: constant velocity.
     std::optional<Eigen::Isometry3d> vio_increment;
+    // R_sonar(n-1)_sonar(n): the rotation the gyro's rates integrate to since the previous
+    // scan (SensorAiding); used where the VIO gives no increment (prior.gyro_* keys).
+    std::optional<Eigen::Matrix3d> gyro_rotation;
     // The sonar's z from the depth sensor (used when config.depth.enabled).
     std::optional<double> z_world_depth_m;
     // The world's up in the sonar frame from the VIO's gravity-aligned attitude
@@ -62,7 +66,10 @@ class Odometry {
     size_t ScanCount() const { return scans_; }
 
   private:
-    Eigen::Isometry3d Predict(const std::optional<Eigen::Isometry3d>& vio_increment) const;
+    Eigen::Isometry3d Predict(const std::optional<Eigen::Isometry3d>& vio_increment,
+                              const std::optional<Eigen::Matrix3d>& gyro_rotation) const;
+    // The gyro's rotation when this run uses it for a scan without a VIO increment.
+    std::optional<Eigen::Matrix3d> GyroFor(const ScanAiding& aiding) const;
 
     OdometryConfig config_;
     RegistrationConfig registration_;      // config_.registration with the cv_ keys when sonar-only

@@ -110,6 +110,9 @@ Result<Dataset> Dataset::Open(const std::string& directory) {
     if (i.depth) {
         SONARMAP_RETURN_IF_ERROR(CheckExists(yaml_path, "depth.file", i.depth->file, dataset));
     }
+    if (i.gyro) {
+        SONARMAP_RETURN_IF_ERROR(CheckExists(yaml_path, "gyro.file", i.gyro->file, dataset));
+    }
     if (i.groundtruth) {
         SONARMAP_RETURN_IF_ERROR(CheckExists(yaml_path, "groundtruth", *i.groundtruth, dataset));
     }
@@ -197,6 +200,33 @@ Result<std::vector<DepthSample>> Dataset::LoadDepth() const {
                               std::to_string(table->rows()[row - 1].line));
         }
         samples.push_back({*stamp, *depth});
+    }
+    return samples;
+}
+
+Result<std::vector<GyroSample>> Dataset::LoadGyro() const {
+    if (!info_.gyro) return NotFound(directory_ + ": the dataset has no gyro");
+    const char* const kColumns[] = {"timestamp_s", "wx_rad_s", "wy_rad_s", "wz_rad_s"};
+    Result<CsvTable> table = CsvTable::Read(PathOf(info_.gyro->file),
+                                            {kColumns[0], kColumns[1], kColumns[2], kColumns[3]});
+    if (!table.ok()) return table.status();
+    const Eigen::Matrix3d R_sonar_gyro = info_.gyro->T_sonar_gyro.linear();
+    std::vector<GyroSample> samples;
+    samples.reserve(table->RowCount());
+    for (size_t row = 0; row < table->RowCount(); ++row) {
+        double values[4];
+        for (int c = 0; c < 4; ++c) {
+            Result<double> value = table->GetDouble(row, kColumns[c]);
+            if (!value.ok()) return value.status();
+            values[c] = *value;
+        }
+        if (!samples.empty() && !(values[0] > samples.back().stamp_s)) {
+            return ParseError(table->Where(row) + "timestamp " + FormatStamp(values[0]) +
+                              " is not after " + FormatStamp(samples.back().stamp_s) + " of line " +
+                              std::to_string(table->rows()[row - 1].line));
+        }
+        samples.push_back(
+            {values[0], R_sonar_gyro * Eigen::Vector3d(values[1], values[2], values[3])});
     }
     return samples;
 }

@@ -27,12 +27,20 @@ struct DepthInfo {
     double z_surface_m = 0.0;        // z_world = z_surface_m - depth_m
 };
 
+// A gyroscope rigidly mounted on the sonar (an IMU's rate channels; the Sonar 3D-15 carries
+// one). Only its rotation to the sonar matters: a rigid body turns at one rate everywhere.
+struct GyroInfo {
+    std::string file = "gyro.csv";  // timestamp_s,wx_rad_s,wy_rad_s,wz_rad_s (gyro frame)
+    Eigen::Isometry3d T_sonar_gyro = Eigen::Isometry3d::Identity();  // gyro -> sonar
+};
+
 struct DatasetInfo {
     int version = 1;
     SensorModel sensor;
     std::string scans_index = "scans/index.csv";
     std::optional<PriorOdometryInfo> prior_odometry;
     std::optional<DepthInfo> depth;
+    std::optional<GyroInfo> gyro;
     std::optional<std::string> groundtruth;       // e.g. "groundtruth.tum" (T_world_sonar)
     std::optional<std::string> groundtruth_mesh;  // e.g. "groundtruth_mesh.ply"
     std::optional<std::string> labels;            // folder, e.g. "labels"
@@ -48,6 +56,11 @@ struct ScanEntry {
 struct DepthSample {
     double stamp_s = 0.0;
     double depth_m = 0.0;  // positive down
+};
+
+struct GyroSample {
+    double stamp_s = 0.0;
+    Eigen::Vector3d rate_rad_s = Eigen::Vector3d::Zero();  // angular rate, gyro frame
 };
 
 class Dataset {
@@ -70,6 +83,9 @@ class Dataset {
     [[nodiscard]] Result<Trajectory> LoadPriorOdometry() const;
     // Depth samples, increasing stamps, finite values; NotFound when absent.
     [[nodiscard]] Result<std::vector<DepthSample>> LoadDepth() const;
+    // Gyro samples, increasing stamps, finite rates, rotated into the sonar frame
+    // (T_sonar_gyro); NotFound when absent.
+    [[nodiscard]] Result<std::vector<GyroSample>> LoadGyro() const;
     // T_world_sonar; NotFound when absent.
     [[nodiscard]] Result<Trajectory> LoadGroundTruth() const;
     [[nodiscard]] Result<TriangleMesh> LoadGroundTruthMesh() const;
@@ -96,6 +112,8 @@ class DatasetWriter {
     [[nodiscard]] Status AddScan(const Scan& scan, const ByteImage* labels = nullptr);
     void SetPriorOdometry(const Trajectory& T_odom_camera, const Eigen::Isometry3d& T_sonar_camera);
     void SetDepth(const std::vector<DepthSample>& samples, double z_surface_m);
+    // Rates in the gyro frame, T_sonar_gyro its mounting.
+    void SetGyro(const std::vector<GyroSample>& samples, const Eigen::Isometry3d& T_sonar_gyro);
     void SetGroundTruth(const Trajectory& T_world_sonar);
     void SetGroundTruthMesh(const TriangleMesh& mesh);
     void SetMetadata(const std::string& key, const std::string& value);
@@ -113,6 +131,7 @@ class DatasetWriter {
     std::vector<ScanEntry> scans_;
     std::optional<Trajectory> prior_odometry_;
     std::optional<std::vector<DepthSample>> depth_;
+    std::optional<std::vector<GyroSample>> gyro_;
     std::optional<Trajectory> groundtruth_;
     std::optional<TriangleMesh> groundtruth_mesh_;
 };

@@ -56,8 +56,8 @@ Status RemoveOldDataset(const std::string& directory) {
         }
         fs::remove(path / "index.csv", ec);
     }
-    for (const char* file :
-         {"prior_odometry.tum", "depth.csv", "groundtruth.tum", "groundtruth_mesh.ply"}) {
+    for (const char* file : {"prior_odometry.tum", "depth.csv", "gyro.csv", "groundtruth.tum",
+                             "groundtruth_mesh.ply"}) {
         fs::remove(fs::path(directory) / file, ec);
     }
     return Status::Ok();
@@ -157,6 +157,13 @@ void DatasetWriter::SetDepth(const std::vector<DepthSample>& samples, double z_s
     info_.depth->z_surface_m = z_surface_m;
 }
 
+void DatasetWriter::SetGyro(const std::vector<GyroSample>& samples,
+                            const Eigen::Isometry3d& T_sonar_gyro) {
+    gyro_ = samples;
+    info_.gyro = GyroInfo{};
+    info_.gyro->T_sonar_gyro = T_sonar_gyro;
+}
+
 void DatasetWriter::SetGroundTruth(const Trajectory& T_world_sonar) {
     groundtruth_ = T_world_sonar;
     info_.groundtruth = "groundtruth.tum";
@@ -195,6 +202,25 @@ Status DatasetWriter::Finish() {
         }
         SONARMAP_RETURN_IF_ERROR(
             WriteCsv(PathOf(info_.depth->file), {"timestamp_s", "depth_m"}, rows));
+    }
+    if (gyro_) {
+        if (!IsValidPose(info_.gyro->T_sonar_gyro)) {
+            return InvalidArgument(directory_ + ": T_sonar_gyro is not a valid rigid transform");
+        }
+        std::vector<std::vector<std::string>> rows;
+        rows.reserve(gyro_->size());
+        for (size_t i = 0; i < gyro_->size(); ++i) {
+            const GyroSample& s = (*gyro_)[i];
+            if (!std::isfinite(s.stamp_s) || !s.rate_rad_s.allFinite() ||
+                (i > 0 && !(s.stamp_s > (*gyro_)[i - 1].stamp_s))) {
+                return InvalidArgument(directory_ + ": gyro sample " + std::to_string(i) +
+                                       " is not finite or not after the previous one");
+            }
+            rows.push_back({FormatStamp(s.stamp_s), FormatDouble(s.rate_rad_s.x()),
+                            FormatDouble(s.rate_rad_s.y()), FormatDouble(s.rate_rad_s.z())});
+        }
+        SONARMAP_RETURN_IF_ERROR(WriteCsv(
+            PathOf(info_.gyro->file), {"timestamp_s", "wx_rad_s", "wy_rad_s", "wz_rad_s"}, rows));
     }
     if (groundtruth_) SONARMAP_RETURN_IF_ERROR(WriteTum(PathOf(*info_.groundtruth), *groundtruth_));
     if (groundtruth_mesh_) {

@@ -166,6 +166,17 @@ Status ParseOptional(const YamlReader& in, const YAML::Node& root, DatasetInfo* 
             in.Double(node, "z_surface_m", "depth.z_surface_m", false, &depth.z_surface_m));
         info->depth = depth;
     }
+    if (const YAML::Node node = in.Child(root, "gyro"); node.IsDefined()) {
+        SONARMAP_RETURN_IF_ERROR(in.Map(node, "gyro"));
+        GyroInfo gyro;
+        if (const YAML::Node file = node["file"]; file.IsDefined()) {
+            SONARMAP_RETURN_IF_ERROR(in.String(file, "gyro.file", &gyro.file));
+        }
+        if (const YAML::Node pose = node["T_sonar_gyro"]; pose.IsDefined()) {
+            SONARMAP_RETURN_IF_ERROR(ParsePose(in, pose, "gyro.T_sonar_gyro", &gyro.T_sonar_gyro));
+        }
+        info->gyro = gyro;
+    }
     const struct {
         const char* key;
         std::optional<std::string>* value;
@@ -260,16 +271,23 @@ std::string FormatDatasetYaml(const DatasetInfo& info) {
         y += std::string("  ") + key + ": " + FormatDouble(value) + "\n";
     }
     y += "scans: " + Quote(info.scans_index) + "\n";
+    const auto pose_list = [](const Eigen::Isometry3d& T) {
+        std::string list = "[";
+        const Eigen::Matrix4d m = T.matrix();
+        for (int i = 0; i < 16; ++i) list += (i ? ", " : "") + FormatDouble(m(i / 4, i % 4));
+        return list + "]";
+    };
     if (info.prior_odometry) {
         y += "prior_odometry:\n  file: " + Quote(info.prior_odometry->file) +
-             "\n  T_sonar_camera: [";
-        const Eigen::Matrix4d m = info.prior_odometry->T_sonar_camera.matrix();
-        for (int i = 0; i < 16; ++i) y += (i ? ", " : "") + FormatDouble(m(i / 4, i % 4));
-        y += "]\n";
+             "\n  T_sonar_camera: " + pose_list(info.prior_odometry->T_sonar_camera) + "\n";
     }
     if (info.depth) {
         y += "depth:\n  file: " + Quote(info.depth->file) +
              "\n  z_surface_m: " + FormatDouble(info.depth->z_surface_m) + "\n";
+    }
+    if (info.gyro) {
+        y += "gyro:\n  file: " + Quote(info.gyro->file) +
+             "\n  T_sonar_gyro: " + pose_list(info.gyro->T_sonar_gyro) + "\n";
     }
     if (info.groundtruth) y += "groundtruth: " + Quote(*info.groundtruth) + "\n";
     if (info.groundtruth_mesh) y += "groundtruth_mesh: " + Quote(*info.groundtruth_mesh) + "\n";

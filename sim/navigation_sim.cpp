@@ -8,7 +8,7 @@ namespace sonarmap::sim {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
-enum StreamPurpose : std::uint64_t { kVioStream = 101, kDepthStream = 102 };
+enum StreamPurpose : std::uint64_t { kVioStream = 101, kDepthStream = 102, kGyroStream = 103 };
 
 Eigen::Matrix3d Rz(double angle) {
     return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -117,6 +117,34 @@ std::vector<io::DepthSample> SimulateDepth(const Trajectory& T_world_sonar, doub
         if (!T_ws) continue;
         const double depth = z_surface_m - T_ws->translation().z();
         samples.push_back({t, depth + config.noise_sigma_m * rng.Gaussian()});
+    }
+    return samples;
+}
+
+std::vector<io::GyroSample> SimulateGyro(const Trajectory& T_world_sonar,
+                                         const GyroSimConfig& config, std::uint64_t seed) {
+    std::vector<io::GyroSample> samples;
+    if (T_world_sonar.size() < 2 || !(config.rate_hz > 0.0)) return samples;
+    Rng rng(StreamKey(seed, kGyroStream));
+    const double dt = 1.0 / config.rate_hz;
+    const Eigen::Vector3d bias = config.bias_sigma_deg_s * kDegToRad *
+                                 Eigen::Vector3d(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
+    const double walk_sigma = config.bias_walk_deg_s_sqrt_s * kDegToRad * std::sqrt(dt);
+    const double noise_sigma =
+        config.noise_density_deg_s_sqrt_hz * kDegToRad * std::sqrt(config.rate_hz);
+    Eigen::Vector3d walk = Eigen::Vector3d::Zero();
+    const auto count = static_cast<long>((T_world_sonar.EndS() - T_world_sonar.StartS()) / dt);
+    for (long k = 0; k < count; ++k) {
+        const double t = T_world_sonar.StartS() + k * dt;
+        const auto a = T_world_sonar.Interpolate(t);
+        const auto b = T_world_sonar.Interpolate(t + dt);
+        if (!a || !b) continue;
+        const Eigen::AngleAxisd turn(a->linear().transpose() * b->linear());
+        const Eigen::Vector3d rate = turn.angle() / dt * turn.axis();
+        walk += walk_sigma * Eigen::Vector3d(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
+        const Eigen::Vector3d noise =
+            noise_sigma * Eigen::Vector3d(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
+        samples.push_back({t + 0.5 * dt, rate + bias + walk + noise});
     }
     return samples;
 }

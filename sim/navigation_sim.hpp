@@ -54,6 +54,24 @@ struct DepthSimConfig {
 std::vector<io::DepthSample> SimulateDepth(const Trajectory& T_world_sonar, double z_surface_m,
                                            const DepthSimConfig& config, std::uint64_t seed);
 
+// Gyro model: the rate channels of a MEMS IMU in the sonar housing (gyro frame = sonar frame).
+// The true body rate of truth samples k, k+1 (dt apart) is w_k = log(R_k^T R_k+1) / dt, stamped
+// at their midpoint; the gyro reads
+//   w~_k = w_k + b + b_k + n_k,   b ~ N(0, bias_sigma^2) per axis and run (what is left after the
+//   usual at-rest start-up calibration), b_k a random walk of bias_walk per sqrt(s),
+//   n_k ~ N(0, noise_density^2 rate_hz) (white rate noise).
+// Unlike the VIO, the gyro has no tracking failures: it keeps its rate through the VIO's gaps,
+// as a real VIO's IMU does.
+struct GyroSimConfig {
+    double rate_hz = 100.0;                      // at most the truth's sample rate
+    double noise_density_deg_s_sqrt_hz = 0.014;  // a BMI088-class gyro
+    double bias_sigma_deg_s = 0.05;
+    double bias_walk_deg_s_sqrt_s = 0.002;
+};
+
+std::vector<io::GyroSample> SimulateGyro(const Trajectory& T_world_sonar,
+                                         const GyroSimConfig& config, std::uint64_t seed);
+
 // The default extrinsic: camera 0.10 m above and 0.05 m behind the sonar's origin, optical
 // axis (z) along the sonar's x, image x along sonar y, image y along sonar z.
 Eigen::Isometry3d DefaultSonarCamera();

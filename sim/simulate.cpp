@@ -128,11 +128,13 @@ Result<SimulateSummary> Simulate(const SimulateOptions& options, const std::stri
     if (!vio.ok()) return vio.status();
     const std::vector<io::DepthSample> depth =
         SimulateDepth(truth, scene->water_surface_z_m, options.depth, options.seed);
+    const std::vector<io::GyroSample> gyro = SimulateGyro(truth, options.gyro, options.seed);
 
     writer->SetGroundTruth(T_world_sonar_at_scans);
     writer->SetGroundTruthMesh(scene->MergedMesh());
     writer->SetPriorOdometry(vio->T_odom_camera, DefaultSonarCamera());
     writer->SetDepth(depth, scene->water_surface_z_m);
+    writer->SetGyro(gyro, Eigen::Isometry3d::Identity());
     writer->SetMetadata("generator", "sonarmap simulate");
     writer->SetMetadata("scene", scene->name);
     writer->SetMetadata("seed", std::to_string(options.seed));
@@ -153,6 +155,7 @@ Result<SimulateSummary> Simulate(const SimulateOptions& options, const std::stri
     summary.vio_failures = vio->failures;
     summary.prior_samples = vio->T_odom_camera.size();
     summary.depth_samples = depth.size();
+    summary.gyro_samples = gyro.size();
     summary.wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     summary.scans_per_s = summary.wall_s > 0.0 ? summary.scans / summary.wall_s : 0.0;

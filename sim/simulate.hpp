@@ -23,6 +23,7 @@ struct SimulateOptions {
     SonarSimConfig sonar;
     VioSimConfig vio;
     DepthSimConfig depth;
+    GyroSimConfig gyro;
     double stamp_jitter_s = 0.001;  // sonar ping time jitter (sigma)
 };
 
@@ -37,6 +38,7 @@ struct SimulateSummary {
     int vio_failures = 0;
     size_t prior_samples = 0;
     size_t depth_samples = 0;
+    size_t gyro_samples = 0;
     double wall_s = 0.0;  // rendering and writing
     double scans_per_s = 0.0;
     std::uintmax_t bytes_written = 0;

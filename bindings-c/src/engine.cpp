@@ -65,6 +65,17 @@ sonarmap_status sonarmap_engine_push_depth(sonarmap_engine engine, double stamp_
     });
 }
 
+sonarmap_status sonarmap_engine_push_gyro(sonarmap_engine engine, double stamp_s,
+                                          const double rate_rad_s[3]) {
+    return Guard(engine, "sonarmap_engine_push_gyro", [&](std::string* error) {
+        if (rate_rad_s == nullptr)
+            return Fail(SONARMAP_INVALID_ARGUMENT, "gyro rate is NULL", error);
+        const Eigen::Vector3d rate(rate_rad_s[0], rate_rad_s[1], rate_rad_s[2]);
+        return c_api::PushResult(engine->pipeline->PushGyro(stamp_s, rate), *engine->pipeline,
+                                 error);
+    });
+}
+
 sonarmap_status sonarmap_engine_push_range_image(sonarmap_engine engine,
                                                  const sonarmap_range_image* image) {
     return Guard(engine, "sonarmap_engine_push_range_image", [&](std::string* error) {

@@ -1,5 +1,6 @@
 // sonarmap map DATASET|FILE.sonar --out DIR [--mode sonar|fusion] [--depth on|off]
-//              [--config FILE.yaml] [--graph-config FILE.yaml] [--voxel-m V] [--no-loops]
+//              [--gyro on|off] [--config FILE.yaml] [--graph-config FILE.yaml] [--voxel-m V]
+//              [--no-loops]
 //              [--no-volume] [--origin LAT,LON,ALT [--heading-deg H]]
 //              [--volume-stride N] [--no-render] [--quiet]
 // The dataset pushed through engine::Pipeline (engine/dataset_run.hpp), the same code an
@@ -37,6 +38,7 @@ struct MapArgs {
     std::string out_dir;
     std::string mode = "sonar";
     std::string depth = "off";
+    std::string gyro = "on";
     std::string config_file;
     std::string graph_config_file;
     double voxel_m = 0.10;
@@ -77,6 +79,9 @@ int RunMap(const MapArgs& args) {
     }
     config.mode = args.mode == "fusion" ? engine::MapMode::kFusion : engine::MapMode::kSonar;
     config.depth = args.depth == "on";
+    if (args.gyro == "off") {
+        config.odometry.prior.gyro_in_vio_gaps = config.odometry.prior.gyro_without_vio = false;
+    }
     config.loops = !args.no_loops;
     config.volume = !args.no_volume;
     config.volume_config.voxel_size_m = args.voxel_m;
@@ -177,6 +182,10 @@ void AddMapCommand(CLI::App& app, CommandList* commands) {
         ->check(CLI::IsMember({"sonar", "fusion"}))
         ->capture_default_str();
     sub->add_option("--depth", args->depth, "Depth term and depth factors: on or off")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
+    sub->add_option("--gyro", args->gyro,
+                    "off: ignore the dataset's gyro.csv (on: where the prior.gyro_* keys say)")
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
     sub->add_option("--config", args->config_file, "Odometry configuration (YAML)");

@@ -1,5 +1,5 @@
 // sonarmap odometry DATASET --out DIR [--prior none|vio] [--depth on|off] [--sonar on|off]
-//                   [--config FILE.yaml] [--quiet]
+//                   [--gyro on|off] [--config FILE.yaml] [--quiet]
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -28,6 +28,7 @@ struct OdometryArgs {
     std::string prior = "none";
     std::string depth = "off";
     std::string sonar = "on";
+    std::string gyro = "on";
     std::string config_file;
     bool quiet = false;
 };
@@ -48,6 +49,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
         args.prior == "vio" ? frontend::PriorKind::kVio : frontend::PriorKind::kConstantVelocity;
     config.depth.enabled = args.depth == "on";
     config.use_sonar = args.sonar == "on";
+    if (args.gyro == "off") config.prior.gyro_in_vio_gaps = config.prior.gyro_without_vio = false;
     if (!config.use_sonar && config.prior.kind != frontend::PriorKind::kVio) {
         return Fail(InvalidArgument("--sonar off needs --prior vio (there is nothing else)"));
     }
@@ -69,10 +71,12 @@ int RunOdometryCommand(const OdometryArgs& args) {
     j["prior"] = args.prior;
     j["depth"] = args.depth;
     j["sonar"] = args.sonar;
+    j["gyro"] = args.gyro;
     j["scans"] = s.scans;
     j["registered"] = s.registered;
     j["skipped"] = s.skipped;
     j["fallbacks"] = s.fallbacks;
+    j["gyro_scans"] = s.gyro_scans;
     j["depth_levelings"] = s.levelings;
     j["keyframes"] = s.keyframes;
     j["mean_icp_iterations"] = s.mean_iterations;
@@ -98,9 +102,9 @@ int RunOdometryCommand(const OdometryArgs& args) {
     if (written.ok()) written = io::WriteFileAtomically(out + "report.json", j.dump(2) + "\n");
     if (!written.ok()) return Fail(written);
     std::printf(
-        "odometry of %zu scans (%zu registered, %zu skipped, %zu VIO fallbacks)\n"
+        "odometry of %zu scans (%zu registered, %zu skipped, %zu VIO fallbacks, %zu gyro)\n"
         "  %.1f scans/s, %.1f points/scan, %.2f ICP iterations, threshold %.3f m\n",
-        s.scans, s.registered, s.skipped, s.fallbacks, s.scans_per_s, s.mean_points,
+        s.scans, s.registered, s.skipped, s.fallbacks, s.gyro_scans, s.scans_per_s, s.mean_points,
         s.mean_iterations, s.final_threshold_m);
     if (j.contains("groundtruth")) {
         std::printf("  RTE %.3f %%, ATE %.3f m, z RMSE %.3f m over %.1f m\n",
@@ -129,6 +133,10 @@ void AddOdometryCommand(CLI::App& app, CommandList* commands) {
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
     sub->add_option("--sonar", args->sonar, "off: poses from the VIO prior alone (a baseline)")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
+    sub->add_option("--gyro", args->gyro,
+                    "off: ignore the dataset's gyro.csv (on: where the prior.gyro_* keys say)")
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
     sub->add_option("--config", args->config_file, "Odometry config YAML (docs/odometry.md)");

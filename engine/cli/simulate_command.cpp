@@ -47,6 +47,7 @@ nlohmann::json SummaryJson(const sim::SimulateSummary& s) {
     j["vio_failures"] = s.vio_failures;
     j["prior_samples"] = s.prior_samples;
     j["depth_samples"] = s.depth_samples;
+    j["gyro_samples"] = s.gyro_samples;
     j["wall_s"] = s.wall_s;
     j["scans_per_s"] = s.scans_per_s;
     j["bytes"] = s.bytes_written;
@@ -76,13 +77,13 @@ int RunSimulate(const SimulateArgs& args) {
         "simulated %s (seed %llu) into %s\n"
         "  %zu scans over %.1f s, route %.1f m, scene %zu triangles\n"
         "  pixels: %.1f%% no return, %.1f%% direct, %.2f%% multipath, %.2f%% noise\n"
-        "  prior: %zu VIO samples, %d tracking failures; depth: %zu samples\n"
+        "  prior: %zu VIO samples, %d tracking failures; depth: %zu samples; gyro: %zu samples\n"
         "  %.1f s wall, %.1f scans/s, %.1f MB written\n",
         s.scene.c_str(), static_cast<unsigned long long>(s.seed), args.out_dir.c_str(), s.scans,
         s.duration_s, s.route_length_m, s.triangles, 100.0 * s.Fraction(s.labels.none),
         100.0 * s.Fraction(s.labels.direct), 100.0 * s.Fraction(s.labels.multipath),
         100.0 * s.Fraction(s.labels.noise), s.prior_samples, s.vio_failures, s.depth_samples,
-        s.wall_s, s.scans_per_s, s.bytes_written / 1e6);
+        s.gyro_samples, s.wall_s, s.scans_per_s, s.bytes_written / 1e6);
     return kExitOk;
 }
 

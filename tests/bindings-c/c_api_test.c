@@ -74,6 +74,7 @@ static void TestVersionAndStatusStrings(void) {
 
 static void TestNullHandles(void) {
     double pose[7] = {0, 0, 0, 0, 0, 0, 1};
+    const double rate[3] = {0, 0, 0};
     size_t count = 0;
     sonarmap_range_image image;
     sonarmap_mesh mesh = NULL;
@@ -86,6 +87,8 @@ static void TestNullHandles(void) {
     CHECK_STATUS(sonarmap_engine_push_prior(NULL, 0.0, pose), SONARMAP_INVALID_ARGUMENT, NULL,
                  "NULL");
     CHECK_STATUS(sonarmap_engine_push_depth(NULL, 0.0, 1.0), SONARMAP_INVALID_ARGUMENT, NULL,
+                 "NULL");
+    CHECK_STATUS(sonarmap_engine_push_gyro(NULL, 0.0, rate), SONARMAP_INVALID_ARGUMENT, NULL,
                  "NULL");
     CHECK_STATUS(sonarmap_engine_current_pose(NULL, pose), SONARMAP_INVALID_ARGUMENT, NULL, "NULL");
     CHECK_STATUS(sonarmap_engine_trajectory(NULL, NULL, NULL, 0, &count), SONARMAP_INVALID_ARGUMENT,
@@ -173,6 +176,7 @@ static void TestStream(const char* scratch) {
     int warnings = 0;
     char path[512];
     float points[6] = {5, 0, 0, 5, 1, 0};
+    double rate[3] = {0, 0, 0};
 
     sonarmap_config_init(&config);
     config.voxel_size_m = 0.2;
@@ -226,6 +230,17 @@ static void TestStream(const char* scratch) {
                  "NULL");
     CHECK_STATUS(sonarmap_engine_push_depth(engine, 0.0, NAN), SONARMAP_INVALID_ARGUMENT, engine,
                  "depth");
+    CHECK_STATUS(sonarmap_engine_push_gyro(engine, 0.0, NULL), SONARMAP_INVALID_ARGUMENT, engine,
+                 "NULL");
+    rate[1] = NAN;
+    CHECK_STATUS(sonarmap_engine_push_gyro(engine, 0.0, rate), SONARMAP_INVALID_ARGUMENT, engine,
+                 "the rate is not finite");
+    rate[1] = 0.0;
+    CHECK_STATUS(sonarmap_engine_push_gyro(engine, NAN, rate), SONARMAP_INVALID_ARGUMENT, engine,
+                 "stamp");
+    CHECK_STATUS(sonarmap_engine_push_gyro(engine, -0.1, rate), SONARMAP_OK, engine, NULL);
+    CHECK_STATUS(sonarmap_engine_push_gyro(engine, -0.1, rate), SONARMAP_INVALID_ARGUMENT, engine,
+                 "not after the previous");
     CHECK_STATUS(sonarmap_engine_push_points(engine, 0.0, NULL, 2), SONARMAP_INVALID_ARGUMENT,
                  engine, "NULL");
     CHECK_STATUS(sonarmap_engine_push_points(engine, 0.0, points, 0), SONARMAP_INVALID_ARGUMENT,

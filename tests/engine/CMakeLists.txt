@@ -3,7 +3,7 @@ sonarmap_test(engine_test SOURCES loop_graph_test.cpp pipeline_test.cpp DEPS son
 # Metrics with known answers, georeferencing and the graph worker: small and fast, no simulation.
 sonarmap_test(engine_eval_test
     SOURCES trajectory_metrics_test.cpp eval_run_test.cpp georef_test.cpp loop_metrics_test.cpp
-            outputs_test.cpp graph_worker_test.cpp
+            outputs_test.cpp graph_worker_test.cpp sensor_aiding_test.cpp
     DEPS sonarmap::engine nlohmann_json::nlohmann_json)
 
 # sonarmap odometry: the settings of a run, kept and re-run byte for byte.

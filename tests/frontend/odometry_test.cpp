@@ -14,6 +14,7 @@
 #include <variant>
 
 #include "engine/odometry_run.hpp"
+#include "engine/sensor_aiding.hpp"
 #include "engine/trajectory_metrics.hpp"
 #include "frontend/preprocess.hpp"
 #include "io/dataset.hpp"
@@ -216,6 +217,95 @@ TEST_F(OdometryRunTest, VioStartupScansFollowTheVioUnregistered) {
     std::string why;
     EXPECT_FALSE(bad.IsValid(&why));
     EXPECT_NE(why.find("prior.vio_startup_scans"), std::string::npos) << why;
+}
+
+// The gyro through a VIO gap: the simulated dataset's gyro.csv, integrated by the engine's
+// SensorAiding, gives the rotation of the gap's scans (prior.gyro_in_vio_gaps), Eq. (8) the
+// translation. Without the sonar the pose is the prediction itself, so the test sees it alone:
+// over a 3 s gap (the simulated VIO's are 1-4 s) in a turn the gyro's rotation stays within
+// its noise and bias, constant velocity's does not. The gyro is not used where the VIO gives an
+// increment, nor without the key, nor in a run without the VIO unless prior.gyro_without_vio.
+TEST_F(OdometryRunTest, TheGyroTurnsTheScansOfAVioGap) {
+    const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+    const Result<Trajectory> truth = dataset->LoadGroundTruth();
+    ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+    const Result<std::vector<io::GyroSample>> gyro = dataset->LoadGyro();
+    ASSERT_TRUE(gyro.ok()) << gyro.status().ToString();
+    const size_t gap_begin = 200, gap_end = 215, n = 216;
+    // Rotation error over the gap (from the scan before it to its end) against the truth,
+    // deg; counts the scans using the gyro.
+    auto run = [&](PriorKind kind, bool in_gaps, bool without_vio, int* gyro_scans) {
+        OdometryConfig config;
+        config.prior.kind = kind;
+        config.prior.gyro_in_vio_gaps = in_gaps;
+        config.prior.gyro_without_vio = without_vio;
+        config.use_sonar = false;
+        engine::SensorAiding sensors(config.prior, Eigen::Isometry3d::Identity(), 0.0);
+        size_t next_gyro = 0;
+        const std::optional<Eigen::Isometry3d> first =
+            truth->Interpolate(dataset->scans()[0].stamp_s, 0.1);
+        EXPECT_TRUE(first.has_value());
+        Odometry odometry(config, dataset->info().sensor, first.value_or(Eigen::Isometry3d()));
+        std::optional<Eigen::Isometry3d> previous_truth;
+        std::optional<double> previous_stamp;
+        Eigen::Isometry3d last = Eigen::Isometry3d::Identity();
+        Eigen::Isometry3d before_gap = last, truth_before_gap = last;
+        *gyro_scans = 0;
+        for (size_t i = 0; i < n; ++i) {
+            const double stamp = dataset->scans()[i].stamp_s;
+            while (next_gyro < gyro->size() &&
+                   (next_gyro == 0 || (*gyro)[next_gyro - 1].stamp_s < stamp)) {
+                EXPECT_TRUE(
+                    sensors.PushGyro((*gyro)[next_gyro].stamp_s, (*gyro)[next_gyro].rate_rad_s)
+                        .ok());
+                ++next_gyro;
+            }
+            const Result<Scan> scan = dataset->LoadScan(i);
+            EXPECT_TRUE(scan.ok()) << scan.status().ToString();
+            const std::optional<Eigen::Isometry3d> pose = truth->Interpolate(stamp, 0.1);
+            EXPECT_TRUE(pose.has_value()) << i;
+            ScanAiding aiding = sensors.ForScan(stamp, previous_stamp, false, false);
+            const bool in_gap = i >= gap_begin && i < gap_end;
+            if (kind == PriorKind::kVio && previous_truth && !in_gap) {
+                aiding.vio_increment = previous_truth->inverse() * *pose;
+            }
+            EXPECT_EQ(aiding.gyro_rotation.has_value(), i > 0) << i;
+            const Result<OdometryStep> step = odometry.Register(*scan, aiding);
+            EXPECT_TRUE(step.ok()) << step.status().ToString();
+            if (step->used_gyro) ++*gyro_scans;
+            EXPECT_FALSE(step->used_gyro && step->used_vio) << i;
+            previous_truth = pose;
+            previous_stamp = stamp;
+            last = step->T_world_sonar;
+            if (i + 1 == gap_begin) {
+                before_gap = last;
+                truth_before_gap = *pose;
+            }
+            sensors.Forget(stamp);
+        }
+        const Eigen::Matrix3d turn = (before_gap.inverse() * last).linear();
+        const Eigen::Matrix3d true_turn = (truth_before_gap.inverse() * *previous_truth).linear();
+        return Eigen::AngleAxisd(true_turn.transpose() * turn).angle() * 180.0 / M_PI;
+    };
+    int gyro_scans = 0;
+    const double gyro_deg = run(PriorKind::kVio, true, false, &gyro_scans);
+    EXPECT_EQ(gyro_scans, static_cast<int>(gap_end - gap_begin));
+    // 3 s of a 0.05 deg/s-per-axis bias (~0.26 deg expected) and 0.014 deg/s/sqrt(Hz) noise;
+    // measured 0.23 deg, where constant velocity is off by 11 deg.
+    EXPECT_LT(gyro_deg, 0.4);
+    const double cv_deg = run(PriorKind::kVio, false, false, &gyro_scans);
+    EXPECT_EQ(gyro_scans, 0);
+    EXPECT_GT(cv_deg, 10.0 * gyro_deg) << "the gap's turn is not constant";
+    run(PriorKind::kConstantVelocity, true, false, &gyro_scans);
+    EXPECT_EQ(gyro_scans, 0) << "sonar-only stays sonar-only";
+    const double sonar_gyro_deg = run(PriorKind::kConstantVelocity, false, true, &gyro_scans);
+    EXPECT_EQ(gyro_scans, static_cast<int>(n - 1));
+    EXPECT_LT(sonar_gyro_deg, 0.4);  // the same 3 s, the gyro alone from the first scan on
+    OdometryConfig bad;
+    bad.prior.gyro_rotation_weight = -1.0;
+    std::string why;
+    EXPECT_FALSE(bad.IsValid(&why));
 }
 
 TEST_F(OdometryRunTest, VioPriorOnADatasetWithoutOneIsAnError) {

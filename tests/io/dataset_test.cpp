@@ -45,6 +45,8 @@ struct Content {
     Trajectory prior, groundtruth;
     Eigen::Isometry3d T_sonar_camera = Pose(0.3, {0.1, -0.05, 0.2});
     std::vector<DepthSample> depth;
+    Eigen::Isometry3d T_sonar_gyro = Pose(-0.7, {0.02, 0.0, -0.1});
+    std::vector<GyroSample> gyro;  // rates in the gyro frame
     TriangleMesh mesh;
     std::map<std::string, std::string> metadata = {
         {"scene", "cave_loop"}, {"seed", "42"}, {"note", "a \"quoted\": value, # not a comment"}};
@@ -69,6 +71,7 @@ Content MakeContent() {
     for (int i = 0; i < 20; ++i) {
         EXPECT_TRUE(c.prior.Append(99.95 + 0.05 * i, Pose(-0.01 * i, {0.01 * i, 0, 0})).ok());
         c.depth.push_back({99.9 + 0.1 * i, 3.0 + 0.001 * i});
+        c.gyro.push_back({99.9 + 0.01 * i, Eigen::Vector3d(0.1 * i, -0.02, 1e-5 * i)});
     }
     c.mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
     c.mesh.triangles = {{0, 1, 2}};
@@ -84,6 +87,7 @@ void WriteDataset(const std::string& dir, const Content& c) {
     }
     writer->SetPriorOdometry(c.prior, c.T_sonar_camera);
     writer->SetDepth(c.depth, -1.5);
+    writer->SetGyro(c.gyro, c.T_sonar_gyro);
     writer->SetGroundTruth(c.groundtruth);
     writer->SetGroundTruthMesh(c.mesh);
     for (const auto& [key, value] : c.metadata) writer->SetMetadata(key, value);
@@ -125,6 +129,9 @@ TEST(DatasetTest, RoundTripKeepsEveryField) {
     EXPECT_TRUE(info.prior_odometry->T_sonar_camera.isApprox(c.T_sonar_camera, 1e-15));
     ASSERT_TRUE(info.depth.has_value());
     EXPECT_EQ(info.depth->z_surface_m, -1.5);
+    ASSERT_TRUE(info.gyro.has_value());
+    EXPECT_EQ(info.gyro->file, "gyro.csv");
+    EXPECT_TRUE(info.gyro->T_sonar_gyro.isApprox(c.T_sonar_gyro, 1e-15));
     EXPECT_EQ(info.groundtruth, std::optional<std::string>("groundtruth.tum"));
     EXPECT_EQ(info.groundtruth_mesh, std::optional<std::string>("groundtruth_mesh.ply"));
     EXPECT_EQ(info.labels, std::optional<std::string>("labels"));
@@ -154,6 +161,18 @@ TEST(DatasetTest, RoundTripKeepsEveryField) {
     for (size_t i = 0; i < c.depth.size(); ++i) {
         EXPECT_NEAR((*depth)[i].stamp_s, c.depth[i].stamp_s, 1e-9);
         EXPECT_EQ((*depth)[i].depth_m, c.depth[i].depth_m);
+    }
+    // The gyro's rates come back in the sonar frame: R_sonar_gyro w.
+    Result<std::vector<GyroSample>> gyro = dataset->LoadGyro();
+    ASSERT_TRUE(gyro.ok()) << gyro.status().ToString();
+    ASSERT_EQ(gyro->size(), c.gyro.size());
+    for (size_t i = 0; i < c.gyro.size(); ++i) {
+        EXPECT_NEAR((*gyro)[i].stamp_s, c.gyro[i].stamp_s, 1e-9);
+        const Eigen::Vector3d expected = c.T_sonar_gyro.linear() * c.gyro[i].rate_rad_s;
+        EXPECT_LT(((*gyro)[i].rate_rad_s - expected).norm(), 1e-15) << i;
+        if (i > 0) {
+            EXPECT_GT(((*gyro)[i].rate_rad_s - c.gyro[i].rate_rad_s).norm(), 1e-3) << i;
+        }
     }
     Result<TriangleMesh> mesh = dataset->LoadGroundTruthMesh();
     ASSERT_TRUE(mesh.ok());
@@ -374,6 +393,24 @@ TEST_F(BadDatasetTest, BadDepthValue) {
     ASSERT_TRUE(dataset.ok());
     EXPECT_TRUE(HasText(dataset->LoadDepth().status().message(),
                         File("depth.csv") + ":3: column 'depth_m': 'deep' is not a number"));
+}
+
+TEST_F(BadDatasetTest, BadGyroRowsNameTheFileLineAndColumn) {
+    Replace("gyro.csv", "99.910000000,0.1,", "99.910000000,nan,");
+    Result<Dataset> dataset = Dataset::Open(dir_.path());
+    ASSERT_TRUE(dataset.ok());
+    EXPECT_TRUE(HasText(dataset->LoadGyro().status().message(),
+                        File("gyro.csv") + ":3: column 'wx_rad_s': 'nan' is not a finite number"))
+        << dataset->LoadGyro().status().ToString();
+    Replace("gyro.csv", "99.910000000,nan,", "99.890000000,0.1,");
+    EXPECT_TRUE(HasText(dataset->LoadGyro().status().message(),
+                        File("gyro.csv") + ":3: timestamp 99.890000000 is not after 99.900000000"))
+        << dataset->LoadGyro().status().ToString();
+    WriteBytes(File("gyro.csv"), "timestamp_s,wx_rad_s,wy_rad_s\n1.0,0,0\n");
+    EXPECT_TRUE(HasText(dataset->LoadGyro().status().message(), "wz_rad_s"))
+        << dataset->LoadGyro().status().ToString();
+    Replace("dataset.yaml", "T_sonar_gyro: [", "T_sonar_gyro: [2, ");
+    EXPECT_TRUE(HasText(OpenStatus().message(), "gyro.T_sonar_gyro"));
 }
 
 }  // namespace

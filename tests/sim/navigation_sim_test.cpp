@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/scene.hpp"
@@ -103,6 +104,52 @@ TEST(NavigationSimTest, DepthFollowsTheTruthWithCentimetreNoise) {
     const double sigma = std::sqrt(sum_sq / depth.size() - mean * mean);
     EXPECT_LT(std::abs(mean), 0.005);
     EXPECT_NEAR(sigma, 0.02, 0.003);
+}
+
+// The rotation the gyro's samples integrate to over [a, b] (each sample holds over its 1 /
+// rate_hz interval around its midpoint stamp).
+Eigen::Matrix3d IntegrateGyro(const std::vector<io::GyroSample>& gyro, double a, double b) {
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    for (const io::GyroSample& s : gyro) {
+        const double from = std::max(a, s.stamp_s - 0.005), to = std::min(b, s.stamp_s + 0.005);
+        if (to <= from) continue;
+        const Eigen::Vector3d w = s.rate_rad_s * (to - from);
+        if (w.norm() > 0.0) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.normalized()));
+    }
+    return q.toRotationMatrix();
+}
+
+double AngleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / M_PI; }
+
+TEST(NavigationSimTest, GyroIntegratesToTheTruthsTurnWithinItsNoiseAndBias) {
+    const Trajectory truth = CaveTruth(1);
+    GyroSimConfig exact;
+    exact.noise_density_deg_s_sqrt_hz = exact.bias_sigma_deg_s = exact.bias_walk_deg_s_sqrt_s = 0;
+    const std::vector<io::GyroSample> ideal = SimulateGyro(truth, exact, 1);
+    const std::vector<io::GyroSample> noisy = SimulateGyro(truth, {}, 1);
+    ASSERT_EQ(ideal.size(), noisy.size());
+    EXPECT_NEAR(ideal.size() / (truth.EndS() - truth.StartS()), 100.0, 0.1);
+    double turned = 0.0, ideal_worst = 0.0, noisy_sum = 0.0;
+    int count = 0;
+    for (double t = 10.0; t + 1.0 < truth.EndS() && count < 200; t += 7.3, ++count) {
+        const Eigen::Matrix3d true_turn =
+            truth.Interpolate(t)->linear().transpose() * truth.Interpolate(t + 1.0)->linear();
+        turned = std::max(turned, AngleDeg(true_turn));
+        ideal_worst = std::max(ideal_worst,
+                               AngleDeg(true_turn.transpose() * IntegrateGyro(ideal, t, t + 1.0)));
+        noisy_sum += AngleDeg(true_turn.transpose() * IntegrateGyro(noisy, t, t + 1.0));
+    }
+    ASSERT_GT(count, 50);
+    EXPECT_GT(turned, 5.0) << "the cave turns";
+    EXPECT_LT(ideal_worst, 1e-3);  // the truth's rates, exactly where they were sampled
+    // Over 1 s: bias ~0.05 deg/s per axis, white noise 0.014 deg, so ~0.09 deg typical.
+    const double noisy_mean = noisy_sum / count;
+    EXPECT_GT(noisy_mean, 0.01);
+    EXPECT_LT(noisy_mean, 0.25);
+    // The same seed gives the same samples; another seed other noise.
+    const std::vector<io::GyroSample> again = SimulateGyro(truth, {}, 1);
+    EXPECT_EQ(again.back().rate_rad_s, noisy.back().rate_rad_s);
+    EXPECT_NE(SimulateGyro(truth, {}, 2).back().rate_rad_s, noisy.back().rate_rad_s);
 }
 
 }  // namespace

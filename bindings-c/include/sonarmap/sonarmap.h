@@ -153,6 +153,13 @@ SONARMAP_API sonarmap_status sonarmap_engine_push_prior(sonarmap_engine engine, 
 SONARMAP_API sonarmap_status sonarmap_engine_push_depth(sonarmap_engine engine, double stamp_s,
                                                         double depth_m);
 
+/* A gyro sample: the sonar's angular rate, rad/s, in the sonar frame (3 doubles x, y, z;
+ * borrowed). Same ordering rules as the prior; NULL, NaN or infinity is
+ * SONARMAP_INVALID_ARGUMENT. Gives the rotation of scans without a VIO increment (the
+ * odometry config's prior.gyro_in_vio_gaps, prior.gyro_without_vio). */
+SONARMAP_API sonarmap_status sonarmap_engine_push_gyro(sonarmap_engine engine, double stamp_s,
+                                                       const double rate_rad_s[3]);
+
 /* One range image. */
 typedef struct sonarmap_range_image {
     uint32_t struct_size; /* set by sonarmap_range_image_init */
