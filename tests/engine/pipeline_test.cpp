@@ -94,7 +94,7 @@ size_t PipelineTest::online_mesh_vertices_ = 0;
 // One sample of the live stream: what arrives when.
 struct Event {
     double arrival_s = 0.0;
-    enum Kind { kPrior, kDepth, kScan } kind = kPrior;
+    enum Kind { kPrior, kDepth, kGyro, kScan } kind = kPrior;
     size_t index = 0;
 };
 
@@ -109,13 +109,17 @@ TEST_F(PipelineTest, OnlineStreamGivesTheOfflineTrajectoryBitForBit) {
     // vehicle would call the pipeline.
     const auto priors = dataset->LoadPriorOdometry();
     const auto depth = dataset->LoadDepth();
-    ASSERT_TRUE(priors.ok() && depth.ok());
+    const auto gyro = dataset->LoadGyro();
+    ASSERT_TRUE(priors.ok() && depth.ok() && gyro.ok());
     std::vector<Event> events;
     for (size_t i = 0; i < priors->size(); ++i) {
         events.push_back({(*priors)[i].stamp_s, Event::kPrior, i});
     }
     for (size_t i = 0; i < depth->size(); ++i) {
         events.push_back({(*depth)[i].stamp_s, Event::kDepth, i});
+    }
+    for (size_t i = 0; i < gyro->size(); ++i) {
+        events.push_back({(*gyro)[i].stamp_s, Event::kGyro, i});
     }
     for (size_t i = 0; i < dataset->ScanCount(); ++i) {
         events.push_back({dataset->scans()[i].stamp_s + 0.1, Event::kScan, i});
@@ -135,6 +139,9 @@ TEST_F(PipelineTest, OnlineStreamGivesTheOfflineTrajectoryBitForBit) {
         } else if (e.kind == Event::kDepth) {
             ASSERT_TRUE(
                 online->PushDepth((*depth)[e.index].stamp_s, (*depth)[e.index].depth_m).ok());
+        } else if (e.kind == Event::kGyro) {
+            ASSERT_TRUE(
+                online->PushGyro((*gyro)[e.index].stamp_s, (*gyro)[e.index].rate_rad_s).ok());
         } else {
             auto scan = dataset->LoadScan(e.index);
             ASSERT_TRUE(scan.ok());
@@ -158,6 +165,9 @@ TEST_F(PipelineTest, OnlineStreamGivesTheOfflineTrajectoryBitForBit) {
         ASSERT_EQ(online_mesh.vertices[i], offline_mesh.vertices[i]) << "vertex " << i;
     }
     EXPECT_EQ(online->Summary().integrated_scans, offline.Summary().integrated_scans);
+    // The dataset's VIO gaps are turned by its gyro, online as offline.
+    EXPECT_GT(offline.Summary().odometry.gyro_scans, 0u);
+    EXPECT_EQ(online->Summary().odometry.gyro_scans, offline.Summary().odometry.gyro_scans);
 
     EXPECT_GT(loops_seen, 0) << "the way out must close loops with the way in";
     EXPECT_EQ(online->Summary().loops_accepted, offline.Summary().loops_accepted);
@@ -220,6 +230,7 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     // The odometry's counts; Eq. (3c) levels sonar-only runs only, never this fusion one.
     EXPECT_EQ(report["odometry"]["registered"].get<size_t>(), summary.odometry.registered);
     EXPECT_EQ(report["odometry"]["vio_fallbacks"].get<size_t>(), summary.odometry.fallbacks);
+    EXPECT_EQ(report["odometry"]["gyro_scans"].get<size_t>(), summary.odometry.gyro_scans);
     EXPECT_EQ(report["odometry"]["depth_levelings"].get<size_t>(), 0u);
     EXPECT_DOUBLE_EQ(report["timings_s"]["loop_search"].get<double>(), summary.search_s());
     // The run's graph and loop closure settings, as a graph config would set them.
