@@ -14,7 +14,7 @@ bin=./build/release/bin/sonarmap
 "$bin" simulate --scene cave_loop --seed 1 --out out/demo "$@"
 "$bin" map out/demo --out out/demo_map --mode fusion
 "$bin" eval out/demo_map --truth out/demo
-echo "dataset: out/demo (scans/, labels/, groundtruth.tum, prior_odometry.tum, depth.csv," \
+echo "dataset: out/demo (scans/, labels/, groundtruth.tum, prior_odometry.tum, depth.csv, gyro.csv," \
      "groundtruth_mesh.ply; summary in out/demo/simulation.json)"
 echo "map:     out/demo_map/mesh.ply (open in CloudCompare or MeshLab), map.vdb," \
      "trajectory.tum, loops.csv"

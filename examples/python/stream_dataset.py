@@ -51,6 +51,7 @@ def load_library(path):
         "sonarmap_engine_last_error": (C.c_char_p, [engine_p]),
         "sonarmap_engine_push_prior": (C.c_int, [engine_p, C.c_double, C.c_double * 7]),
         "sonarmap_engine_push_depth": (C.c_int, [engine_p, C.c_double, C.c_double]),
+        "sonarmap_engine_push_gyro": (C.c_int, [engine_p, C.c_double, C.c_double * 3]),
         "sonarmap_engine_push_range_image": (C.c_int, [engine_p, C.POINTER(RangeImage)]),
         "sonarmap_engine_finish": (C.c_int, [engine_p]),
         "sonarmap_engine_save": (C.c_int, [engine_p, C.c_char_p]),
@@ -158,6 +159,11 @@ def read_dataset_yaml(path):
         info["T_sonar_camera"] = matrix_to_pose([float(v) for v in match.group(1).split(",")])
     info["prior"] = re.search(r"^prior_odometry:", text, re.M) is not None
     info["depth"] = re.search(r"^depth:", text, re.M) is not None
+    info["gyro"] = re.search(r"^gyro:", text, re.M) is not None
+    match = re.search(r"T_sonar_gyro:\s*\[([^\]]*)\]", text)
+    m = [float(v) for v in match.group(1).split(",")] if match else [1, 0, 0, 0, 0, 1, 0, 0,
+                                                                      0, 0, 1, 0, 0, 0, 0, 1]
+    info["R_sonar_gyro"] = [m[0:3], m[4:7], m[8:11]]
     return info
 
 
@@ -205,10 +211,14 @@ def main():
             if info["prior"] else []
         depth = read_rows(os.path.join(args.dataset, "depth.csv"), ",") \
             if info["depth"] and args.depth else []
+        # The gyro turns the VIO's gaps (fusion; prior.gyro_in_vio_gaps), as in `sonarmap map`.
+        gyro = read_rows(os.path.join(args.dataset, "gyro.csv"), ",") \
+            if info["gyro"] and args.mode == "fusion" else []
+        R = info["R_sonar_gyro"]
         scans = [line.strip().split(",") for line in
                  open(os.path.join(args.dataset, "scans", "index.csv")).readlines()[1:]]
         scale = info["range_scale_m"]
-        next_prior = next_depth = 0
+        next_prior = next_depth = next_gyro = 0
         image = RangeImage()
         for _, stamp, file in scans:
             stamp = float(stamp)
@@ -224,6 +234,12 @@ def main():
                 d = depth[next_depth]
                 check(lib, lib.sonarmap_engine_push_depth(engine, d[0], d[1]), engine, "depth")
                 next_depth += 1
+            while next_gyro < len(gyro) and (next_gyro == 0 or gyro[next_gyro - 1][0] < stamp):
+                g = gyro[next_gyro]
+                rate = [sum(R[i][j] * g[1 + j] for j in range(3)) for i in range(3)]
+                check(lib, lib.sonarmap_engine_push_gyro(engine, g[0], (C.c_double * 3)(*rate)),
+                      engine, "gyro")
+                next_gyro += 1
             width, height, values = read_png16(os.path.join(args.dataset, file))
             ranges = (C.c_float * (width * height))(*[v * scale for v in values])
             lib.sonarmap_range_image_init(C.byref(image))
