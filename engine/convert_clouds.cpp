@@ -46,6 +46,14 @@ Result<CloudConvertSummary> ConvertBagToDataset(const std::string& bag_path,
         writer->SetDepth(read->depth, options.z_surface_m);
         summary.depth_samples = read->depth.size();
     }
+    if (!options.read.imu_topic.empty()) {
+        if (read->gyro.empty()) {
+            return InvalidArgument(bag_path + ": IMU topic '" + options.read.imu_topic +
+                                   "' has no valid angular rate");
+        }
+        writer->SetGyro(read->gyro, options.T_sonar_imu);
+        summary.gyro_samples = read->gyro.size();
+    }
     writer->SetMetadata("source", bag_path);
     writer->SetMetadata("converter", "sonarmap convert (ROS bag)");
     writer->SetMetadata("cloud_topic", options.read.cloud_topic);

@@ -22,6 +22,9 @@ struct BagConvertOptions {
     // Maps the prior topic's body frame into the sonar frame (dataset.yaml T_sonar_camera);
     // identity: the prior tracks the sonar itself.
     Eigen::Isometry3d T_sonar_prior = Eigen::Isometry3d::Identity();
+    // Maps the IMU topic's frame into the sonar frame (dataset.yaml gyro.T_sonar_gyro; only
+    // its rotation matters); identity: the sonar's own IMU.
+    Eigen::Isometry3d T_sonar_imu = Eigen::Isometry3d::Identity();
     double z_surface_m = 0.0;  // world z of the water surface (dataset.yaml depth.z_surface_m)
 };
 
@@ -32,6 +35,7 @@ struct CloudConvertSummary {
     size_t nan_points_dropped = 0;
     size_t prior_samples = 0;
     size_t depth_samples = 0;
+    size_t gyro_samples = 0;
     std::vector<std::string> warnings;  // one line each
 };
 

@@ -30,7 +30,7 @@ std::string DescribeTopics(const rosbag::Bag& bag);
 // not asked for. Errors: a missing topic (listing the bag's topics), a wrong type (expected and
 // found datatype and md5).
 struct TopicKinds {
-    std::optional<size_t> prior, depth;
+    std::optional<size_t> prior, depth, imu;
 };
 [[nodiscard]] Result<TopicKinds> CheckTopics(const std::string& path, const rosbag::Bag& bag,
                                              const RosbagReadOptions& options);
@@ -42,5 +42,9 @@ struct TopicKinds {
 [[nodiscard]] Status ReadDepth(const std::string& path, const rosbag::Bag& bag,
                                const std::string& topic, size_t kind,
                                const PressureToDepth& pressure, RosbagSummary* summary);
+
+// The IMU topic's angular rates into summary->gyro, as ReadDepth.
+[[nodiscard]] Status ReadGyro(const std::string& path, const rosbag::Bag& bag,
+                              const std::string& topic, RosbagSummary* summary);
 
 }  // namespace sonarmap::io::rosbag_internal

@@ -1,9 +1,10 @@
-// The prior and depth topics of ReadRosbag (io/rosbag_internal.hpp).
+// The prior, depth and IMU topics of ReadRosbag (io/rosbag_internal.hpp).
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/FluidPressure.h>
+#include <sensor_msgs/Imu.h>
 #include <std_msgs/Float32.h>
 #include <std_msgs/Float64.h>
 
@@ -135,6 +136,34 @@ Status ReadDepth(const std::string& path, const rosbag::Bag& bag, const std::str
     }
     for (const auto& s : SortSamples(std::move(samples), what, &summary->warnings)) {
         summary->depth.push_back({s.stamp_s, s.value});
+    }
+    return Status::Ok();
+}
+
+Status ReadGyro(const std::string& path, const rosbag::Bag& bag, const std::string& topic,
+                RosbagSummary* summary) {
+    std::vector<Timed<Eigen::Vector3d>> samples;
+    size_t invalid = 0;
+    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(topic))) {
+        const sensor_msgs::Imu::ConstPtr msg = m.instantiate<sensor_msgs::Imu>();
+        const double stamp_s = msg ? StampOf(msg->header) : std::nan("");
+        const Eigen::Vector3d rate =
+            msg ? Eigen::Vector3d(msg->angular_velocity.x, msg->angular_velocity.y,
+                                  msg->angular_velocity.z)
+                : Eigen::Vector3d::Constant(std::nan(""));
+        if (!rate.allFinite() || !std::isfinite(stamp_s)) {
+            ++invalid;
+            continue;
+        }
+        samples.push_back({stamp_s, rate});
+    }
+    const std::string what = path + ": IMU topic '" + topic + "'";
+    if (invalid > 0) {
+        summary->warnings.push_back(what + ": " + std::to_string(invalid) +
+                                    " angular rates were not finite; skipped");
+    }
+    for (const auto& s : SortSamples(std::move(samples), what, &summary->warnings)) {
+        summary->gyro.push_back({s.stamp_s, s.value});
     }
     return Status::Ok();
 }

@@ -25,6 +25,7 @@ namespace {
 
 using rosbag_internal::CheckTopics;
 using rosbag_internal::ReadDepth;
+using rosbag_internal::ReadGyro;
 using rosbag_internal::ReadPrior;
 using rosbag_internal::TopicKinds;
 
@@ -181,6 +182,9 @@ Result<RosbagSummary> ReadRosbag(const std::string& path, const RosbagReadOption
         if (kinds->depth) {
             SONARMAP_RETURN_IF_ERROR(ReadDepth(path, bag, options.depth_topic, *kinds->depth,
                                                options.pressure, &summary));
+        }
+        if (kinds->imu) {
+            SONARMAP_RETURN_IF_ERROR(ReadGyro(path, bag, options.imu_topic, &summary));
         }
         SONARMAP_RETURN_IF_ERROR(ReadClouds(path, bag, options, sink, &summary));
         return summary;

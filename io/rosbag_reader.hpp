@@ -1,6 +1,7 @@
 // ROS 1 bags (docs/converters.md): sonar scans from a sensor_msgs/PointCloud2 topic, the prior
 // odometry from nav_msgs/Odometry or geometry_msgs/PoseStamped, depth from
-// sensor_msgs/FluidPressure or std_msgs/Float32 / Float64. ROS itself stays inside
+// sensor_msgs/FluidPressure or std_msgs/Float32 / Float64, the gyro from sensor_msgs/Imu's
+// angular_velocity (in the IMU message's frame). ROS itself stays inside
 // io/rosbag_reader.cpp: this header and its callers never see a ROS type.
 //
 // Stamps come from the message headers (std_msgs/Float* have none: their bag receive time is
@@ -41,6 +42,7 @@ struct RosbagReadOptions {
     std::string cloud_topic;  // required: sensor_msgs/PointCloud2
     std::string prior_topic;  // optional: nav_msgs/Odometry or geometry_msgs/PoseStamped
     std::string depth_topic;  // optional: sensor_msgs/FluidPressure or std_msgs/Float32|Float64
+    std::string imu_topic;    // optional: sensor_msgs/Imu (its angular_velocity: gyro.csv)
     PressureToDepth pressure;
     // The grid that clouds with yaw/pitch fields are mapped back onto (Sonar 3D-15 default).
     SensorModel sensor;
@@ -59,6 +61,7 @@ struct RosbagSummary {
     size_t nan_points_dropped = 0;      // points with a NaN or infinite x, y or z
     Trajectory prior;                   // T_odom_body of the prior topic, sorted by stamp
     std::vector<DepthSample> depth;     // sorted by stamp
+    std::vector<GyroSample> gyro;       // the IMU topic's rates, sorted by stamp
     std::vector<std::string> warnings;  // one line each, naming the bag and topic
 };
 

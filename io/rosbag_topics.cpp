@@ -4,6 +4,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/FluidPressure.h>
+#include <sensor_msgs/Imu.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_msgs/Float32.h>
 #include <std_msgs/Float64.h>
@@ -40,6 +41,11 @@ const std::vector<MessageType>& DepthTypes() {
     static const std::vector<MessageType> types = {TypeOf<sensor_msgs::FluidPressure>(),
                                                    TypeOf<std_msgs::Float32>(),
                                                    TypeOf<std_msgs::Float64>()};
+    return types;
+}
+
+const std::vector<MessageType>& ImuTypes() {
+    static const std::vector<MessageType> types = {TypeOf<sensor_msgs::Imu>()};
     return types;
 }
 
@@ -104,6 +110,11 @@ Result<TopicKinds> CheckTopics(const std::string& path, const rosbag::Bag& bag,
         Result<size_t> kind = CheckTopic(path, bag, options.depth_topic, "depth", DepthTypes());
         if (!kind.ok()) return kind.status();
         kinds.depth = *kind;
+    }
+    if (!options.imu_topic.empty()) {
+        Result<size_t> kind = CheckTopic(path, bag, options.imu_topic, "IMU", ImuTypes());
+        if (!kind.ok()) return kind.status();
+        kinds.imu = *kind;
     }
     return kinds;
 }

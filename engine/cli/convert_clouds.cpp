@@ -50,9 +50,9 @@ int Report(const std::string& input, const std::string& out_dir, bool quiet,
     if (quiet) return kExitOk;
     std::printf(
         "converted %zu scans (%zu range images, %zu point sets) from %s into %s\n"
-        "  prior: %zu poses; depth: %zu samples; %zu NaN points dropped\n",
+        "  prior: %zu poses; depth: %zu samples; gyro: %zu samples; %zu NaN points dropped\n",
         s.scans, s.range_image_scans, s.point_scans, input.c_str(), out_dir.c_str(),
-        s.prior_samples, s.depth_samples, s.nan_points_dropped);
+        s.prior_samples, s.depth_samples, s.gyro_samples, s.nan_points_dropped);
     return kExitOk;
 }
 
@@ -66,6 +66,10 @@ void AddCloudConvertOptions(CLI::App* sub, CloudConvertArgs* args) {
     sub->add_option("--depth-topic", args->depth_topic,
                     "Bags: sensor_msgs/FluidPressure (Pa) or std_msgs/Float32|Float64 (metres) "
                     "topic of the depth");
+    sub->add_option("--imu-topic", args->imu_topic,
+                    "Bags: sensor_msgs/Imu topic whose angular rates become gyro.csv");
+    sub->add_option("--imu-extrinsic", args->imu_extrinsic,
+                    "Bags: T_sonar_imu as tx,ty,tz,qx,qy,qz,qw (default: identity)");
     sub->add_option("--prior-extrinsic", args->prior_extrinsic,
                     "Bags: T_sonar_prior as tx,ty,tz,qx,qy,qz,qw (default: identity)");
     sub->add_option("--water-density", args->water_density_kg_m3,
@@ -89,6 +93,7 @@ int ConvertBagInput(const std::string& input, const std::string& out_dir, bool q
     options.read.cloud_topic = args.cloud_topic;
     options.read.prior_topic = args.prior_topic;
     options.read.depth_topic = args.depth_topic;
+    options.read.imu_topic = args.imu_topic;
     options.read.pressure.water_density_kg_m3 = args.water_density_kg_m3;
     options.read.pressure.surface_pressure_pa = args.surface_pressure_pa;
     options.read.sensor = SensorOf(args);
@@ -96,6 +101,10 @@ int ConvertBagInput(const std::string& input, const std::string& out_dir, bool q
     if (!args.prior_extrinsic.empty() &&
         !ParseExtrinsic(args.prior_extrinsic, &options.T_sonar_prior)) {
         return Fail("--prior-extrinsic '" + args.prior_extrinsic +
+                    "' is not tx,ty,tz,qx,qy,qz,qw (7 numbers, a unit quaternion)");
+    }
+    if (!args.imu_extrinsic.empty() && !ParseExtrinsic(args.imu_extrinsic, &options.T_sonar_imu)) {
+        return Fail("--imu-extrinsic '" + args.imu_extrinsic +
                     "' is not tx,ty,tz,qx,qy,qz,qw (7 numbers, a unit quaternion)");
     }
     Progress progress("scans", ProgressWanted(quiet));
@@ -108,8 +117,11 @@ int ConvertBagInput(const std::string& input, const std::string& out_dir, bool q
 
 int ConvertCloudFolderInput(const std::string& input, const std::string& out_dir, bool quiet,
                             const CloudConvertArgs& args) {
-    if (!args.cloud_topic.empty() || !args.prior_topic.empty() || !args.depth_topic.empty()) {
-        return Fail(input + ": --cloud-topic, --prior-topic and --depth-topic are for bags");
+    if (!args.cloud_topic.empty() || !args.prior_topic.empty() || !args.depth_topic.empty() ||
+        !args.imu_topic.empty()) {
+        return Fail(input +
+                    ": --cloud-topic, --prior-topic, --depth-topic and --imu-topic are "
+                    "for bags");
     }
     Progress progress("scans", ProgressWanted(quiet));
     const Result<engine::CloudConvertSummary> summary = engine::ConvertCloudFolderToDataset(

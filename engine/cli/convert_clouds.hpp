@@ -13,6 +13,8 @@ struct CloudConvertArgs {
     std::string prior_topic;      // bags: nav_msgs/Odometry or geometry_msgs/PoseStamped
     std::string depth_topic;      // bags: sensor_msgs/FluidPressure or std_msgs/Float32|Float64
     std::string prior_extrinsic;  // "tx,ty,tz,qx,qy,qz,qw": T_sonar_prior (identity if empty)
+    std::string imu_topic;        // bags: sensor_msgs/Imu (angular rates: gyro.csv)
+    std::string imu_extrinsic;    // "tx,ty,tz,qx,qy,qz,qw": T_sonar_imu (identity if empty)
     double water_density_kg_m3 = 1025.0;
     double surface_pressure_pa = 101325.0;
     double z_surface_m = 0.0;

@@ -3,7 +3,7 @@
 // kind picks the converter, one function each (KindOf below):
 //   FILE.sonar  Water Linked Range Image Protocol recording (io/sonar_dataset.hpp,
 //               docs/sonar_files.md): range images, strength images, the sensor geometry.
-//   FILE.bag    ROS 1 bag: --cloud-topic T [--prior-topic T] [--depth-topic T]
+//   FILE.bag    ROS 1 bag: --cloud-topic T [--prior-topic T] [--depth-topic T] [--imu-topic T]
 //               (engine/cli/convert_clouds.hpp, docs/converters.md).
 //   DIRECTORY   a folder of PCD / PLY / XYZ scans with a stamps file (the same files).
 // Warnings about skipped input (each naming a byte offset) go to stderr, one a line; bad input

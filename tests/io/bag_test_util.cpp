@@ -4,6 +4,7 @@
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/FluidPressure.h>
+#include <sensor_msgs/Imu.h>
 #include <sensor_msgs/PointCloud2.h>
 
 #include <cmath>
@@ -43,6 +44,9 @@ SimulatedRun Simulate() {
     auto depth = dataset->LoadDepth();
     EXPECT_TRUE(depth.ok()) << depth.status().ToString();
     if (depth.ok()) run.depth = *depth;
+    auto gyro = dataset->LoadGyro();
+    EXPECT_TRUE(gyro.ok()) << gyro.status().ToString();
+    if (gyro.ok()) run.gyro = *gyro;
     return run;
 }
 
@@ -142,6 +146,21 @@ void WriteBag(const std::string& path, const SimulatedRun& run, const BagContent
                                                                     pressure.gravity_m_s2;
             bag.write(kDepthTopic, msg.header.stamp, msg);
         }
+    }
+    if (content.imu && !run.gyro.empty()) {
+        const Eigen::Matrix3d R_imu_sonar = content.T_sonar_imu.linear().transpose();
+        const auto write = [&](double stamp_s, const Eigen::Vector3d& rate_sonar) {
+            sensor_msgs::Imu msg;
+            msg.header.stamp = ros::Time(kBagEpochS + stamp_s);
+            msg.header.frame_id = "imu";
+            const Eigen::Vector3d rate = R_imu_sonar * rate_sonar;
+            msg.angular_velocity.x = rate.x();
+            msg.angular_velocity.y = rate.y();
+            msg.angular_velocity.z = rate.z();
+            bag.write(kImuTopic, msg.header.stamp, msg);
+        };
+        for (const GyroSample& sample : run.gyro) write(sample.stamp_s, sample.rate_rad_s);
+        write(run.gyro.back().stamp_s + 0.01, Eigen::Vector3d(0.0, std::nan(""), 0.0));
     }
     bag.close();
 }

@@ -3,6 +3,8 @@
 // simulated scans, prior and depth.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -20,11 +22,33 @@ int RunCli(const std::string& arguments, const std::string& log) {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// An IMU mounted turned 90 deg about the sonar's z and tilted 20 deg, 0.1 m behind it.
+Eigen::Isometry3d ImuExtrinsic() {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = (Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+    T.translation() = Eigen::Vector3d(-0.1, 0.0, 0.0);
+    return T;
+}
+
+// ImuExtrinsic() as --imu-extrinsic takes it: tx,ty,tz,qx,qy,qz,qw.
+std::string ImuExtrinsicText() {
+    const Eigen::Isometry3d T = ImuExtrinsic();
+    const Eigen::Quaterniond q(T.linear());
+    char text[256];
+    std::snprintf(text, sizeof(text), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
+                  T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(),
+                  q.z(), q.w());
+    return text;
+}
+
 TEST(ConvertBagCliTest, WritesADatasetWithTheScansPriorAndDepth) {
     const SimulatedRun& run = SimulatedContainer();
     TempDir dir;
     BagContent content;
     content.yaw_pitch = true;
+    content.T_sonar_imu = ImuExtrinsic();
     WriteBag(dir.File("run.bag"), run, content);
     // The simulated prior is of a camera: its extrinsic goes into dataset.yaml.
     const Eigen::Quaterniond q(run.T_sonar_camera.linear());
@@ -35,7 +59,8 @@ TEST(ConvertBagCliTest, WritesADatasetWithTheScansPriorAndDepth) {
                                   std::to_string(q.w());
     ASSERT_EQ(RunCli("convert " + dir.File("run.bag") + " --cloud-topic " + kCloudTopic +
                          " --prior-topic " + kPriorTopic + " --depth-topic " + kDepthTopic +
-                         " --prior-extrinsic " + extrinsic + " --out " + dir.File("dataset"),
+                         " --prior-extrinsic " + extrinsic + " --imu-topic " + kImuTopic +
+                         " --imu-extrinsic " + ImuExtrinsicText() + " --out " + dir.File("dataset"),
                      dir.File("log")),
               0)
         << ReadBytes(dir.File("log"));
@@ -63,6 +88,18 @@ TEST(ConvertBagCliTest, WritesADatasetWithTheScansPriorAndDepth) {
     ASSERT_TRUE(depth.ok()) << depth.status().ToString();
     ASSERT_EQ(depth->size(), run.depth.size());
     EXPECT_NEAR((*depth)[3].depth_m, run.depth[3].depth_m, 1e-6);
+    // The IMU's rates, written in a turned frame, come back in the sonar frame; the NaN one
+    // is skipped with a warning.
+    const auto gyro = dataset->LoadGyro();
+    ASSERT_TRUE(gyro.ok()) << gyro.status().ToString();
+    ASSERT_EQ(gyro->size(), run.gyro.size());
+    for (size_t i = 0; i < gyro->size(); i += 97) {
+        EXPECT_NEAR((*gyro)[i].stamp_s, kBagEpochS + run.gyro[i].stamp_s, 1e-6) << i;
+        EXPECT_LT(((*gyro)[i].rate_rad_s - run.gyro[i].rate_rad_s).norm(), 1e-6) << i;
+    }
+    EXPECT_TRUE(HasText(ReadBytes(dir.File("log")),
+                        "IMU topic '/imu': 1 angular rates were not finite; skipped"))
+        << ReadBytes(dir.File("log"));
 }
 
 TEST(ConvertBagCliTest, BadTopicIsOneLineAndExitCodeOne) {
@@ -74,7 +111,8 @@ TEST(ConvertBagCliTest, BadTopicIsOneLineAndExitCodeOne) {
               1);
     const std::string log = ReadBytes(dir.File("log"));
     EXPECT_TRUE(HasText(log, "sonarmap convert: not found: "));
-    EXPECT_TRUE(HasText(log, "no cloud topic '/nope' in the bag; it has: /odom"));
+    EXPECT_TRUE(
+        HasText(log, "no cloud topic '/nope' in the bag; it has: /imu (sensor_msgs/Imu), /odom"));
     EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1);
     EXPECT_FALSE(Dataset::Open(dir.File("dataset")).ok());  // no dataset.yaml written
 
@@ -83,7 +121,8 @@ TEST(ConvertBagCliTest, BadTopicIsOneLineAndExitCodeOne) {
         RunCli("convert " + dir.File("run.bag") + " --out " + dir.File("dataset"), dir.File("log")),
         1);
     EXPECT_TRUE(HasText(ReadBytes(dir.File("log")),
-                        "no cloud topic given; the bag has: /odom (nav_msgs/Odometry)"));
+                        "no cloud topic given; the bag has: /imu (sensor_msgs/Imu), "
+                        "/odom (nav_msgs/Odometry)"));
 }
 
 }  // namespace

@@ -189,6 +189,17 @@ TEST(RosbagReaderTest, WrongMessageTypeSaysExpectedAndFound) {
     options.cloud_topic = kDepthTopic;
     const ReadBack cloud = Read(dir.File("run.bag"), options);
     EXPECT_TRUE(HasText(cloud.status.message(), "expected sensor_msgs/PointCloud2"));
+
+    options = AllTopics();
+    options.imu_topic = kDepthTopic;  // FluidPressure where sensor_msgs/Imu is expected
+    const ReadBack imu = Read(dir.File("run.bag"), options);
+    EXPECT_TRUE(
+        HasText(imu.status.message(), "IMU topic '/pressure' carries sensor_msgs/FluidPressure"))
+        << imu.status.ToString();
+    EXPECT_TRUE(HasText(imu.status.message(), "expected sensor_msgs/Imu"));
+    options.imu_topic = "/no_imu";
+    EXPECT_TRUE(HasText(Read(dir.File("run.bag"), options).status.message(),
+                        "no IMU topic '/no_imu' in the bag"));
 }
 
 TEST(RosbagReaderTest, FloatDepthTopicIsDepthInMetres) {
