@@ -306,6 +306,20 @@ TEST_F(OdometryRunTest, TheGyroTurnsTheScansOfAVioGap) {
     bad.prior.gyro_rotation_weight = -1.0;
     std::string why;
     EXPECT_FALSE(bad.IsValid(&why));
+    // A gyro rotation that is not one is refused, naming the scan.
+    Odometry odometry(OdometryConfig{}, dataset->info().sensor);
+    const Result<Scan> scan = dataset->LoadScan(0);
+    ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+    ScanAiding nan_aiding;
+    nan_aiding.gyro_rotation = Eigen::Matrix3d::Constant(std::nan(""));
+    const Result<OdometryStep> refused = odometry.Register(*scan, nan_aiding);
+    EXPECT_EQ(refused.status().code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(refused.status().message().find("scan 0: the gyro rotation is not a finite rotation"),
+              std::string::npos)
+        << refused.status().ToString();
+    ScanAiding scaled;
+    scaled.gyro_rotation = 2.0 * Eigen::Matrix3d::Identity();
+    EXPECT_FALSE(odometry.Register(*scan, scaled).ok());
 }
 
 TEST_F(OdometryRunTest, VioPriorOnADatasetWithoutOneIsAnError) {
