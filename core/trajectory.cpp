@@ -6,11 +6,13 @@
 
 namespace sonarmap {
 
-bool IsValidPose(const Eigen::Isometry3d& pose) {
-    if (!pose.matrix().allFinite()) return false;
-    const Eigen::Matrix3d r = pose.linear();
-    return (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+bool IsValidRotation(const Eigen::Matrix3d& r) {
+    return r.allFinite() && (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
            std::abs(r.determinant() - 1.0) < 1e-6;
+}
+
+bool IsValidPose(const Eigen::Isometry3d& pose) {
+    return pose.matrix().allFinite() && IsValidRotation(pose.linear());
 }
 
 Status Trajectory::Append(double stamp_s, const Eigen::Isometry3d& pose) {

@@ -53,5 +53,7 @@ Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& a, const Eigen::Isome
 
 // Whether a pose is finite with a proper rotation (|R^T R - I| and |det R - 1| below 1e-6).
 bool IsValidPose(const Eigen::Isometry3d& pose);
+// The rotation part of that test: finite, orthonormal, determinant +1.
+bool IsValidRotation(const Eigen::Matrix3d& R);
 
 }  // namespace sonarmap

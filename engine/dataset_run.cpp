@@ -40,10 +40,7 @@ Status RunDataset(const io::Dataset& dataset, Pipeline* pipeline, const DatasetP
     }
 
     std::vector<io::GyroSample> gyro;
-    const frontend::MotionPriorConfig& prior = config.odometry.prior;
-    const bool gyro_used =
-        config.mode == MapMode::kFusion ? prior.gyro_in_vio_gaps : prior.gyro_without_vio;
-    if (info.gyro && gyro_used) {
+    if (info.gyro && config.EffectiveOdometry().prior.UsesGyro()) {
         Result<std::vector<io::GyroSample>> loaded = dataset.LoadGyro();
         if (!loaded.ok()) return loaded.status();
         gyro = std::move(loaded).value();

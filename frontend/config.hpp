@@ -177,6 +177,9 @@ struct MotionPriorConfig {
     // The gyro's rotation on the registration (Eq. 3c of registration.hpp), as the VIO's:
     // its error over a 0.2 s scan interval is ~0.003 deg of noise and bias.
     double gyro_rotation_weight = 3e4;
+
+    // Whether a run of this kind turns its unaided scans with the gyro (the two keys above).
+    bool UsesGyro() const { return kind == PriorKind::kVio ? gyro_in_vio_gaps : gyro_without_vio; }
 };
 
 struct DepthConfig {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/trajectory.hpp"
 #include "frontend/motion_prior.hpp"
 #include "frontend/preprocess.hpp"
 #include "frontend/registration.hpp"
@@ -47,11 +48,7 @@ Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
       leveler_(config.depth.leveling) {}
 
 std::optional<Eigen::Matrix3d> Odometry::GyroFor(const ScanAiding& aiding) const {
-    if (aiding.vio_increment || !aiding.gyro_rotation) return std::nullopt;
-    const bool vio_run = config_.prior.kind == PriorKind::kVio;
-    if (vio_run ? !config_.prior.gyro_in_vio_gaps : !config_.prior.gyro_without_vio) {
-        return std::nullopt;
-    }
+    if (aiding.vio_increment || !config_.prior.UsesGyro()) return std::nullopt;
     return aiding.gyro_rotation;
 }
 
@@ -85,11 +82,7 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         return InvalidArgument("scan " + std::to_string(scan.index) +
                                ": the VIO increment is not a finite rigid motion");
     }
-    if (aiding.gyro_rotation &&
-        !(aiding.gyro_rotation->allFinite() &&
-          (aiding.gyro_rotation->transpose() * *aiding.gyro_rotation - Eigen::Matrix3d::Identity())
-                  .norm() < 1e-6 &&
-          aiding.gyro_rotation->determinant() > 0.0)) {
+    if (aiding.gyro_rotation && !IsValidRotation(*aiding.gyro_rotation)) {
         return InvalidArgument("scan " + std::to_string(scan.index) +
                                ": the gyro rotation is not a finite rotation matrix");
     }
