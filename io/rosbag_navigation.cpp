@@ -19,17 +19,23 @@ namespace {
 
 double StampOf(const std_msgs::Header& header) { return header.stamp.toSec(); }
 
-// A sample of the prior or depth topic before sorting.
+// A sample of the prior, depth or IMU topic before sorting.
 template <typename T>
 struct Timed {
     double stamp_s;
     T value;
 };
 
-// Sorts by stamp and drops repeated stamps; warns about both.
+// The valid samples of a topic (`what`) sorted by stamp, repeated stamps dropped; warns about
+// both, and about the `invalid` messages the caller skipped (`skipped_why`: what was wrong).
 template <typename T>
-std::vector<Timed<T>> SortSamples(std::vector<Timed<T>> samples, const std::string& what,
+std::vector<Timed<T>> SortSamples(std::vector<Timed<T>> samples, size_t invalid,
+                                  const char* skipped_why, const std::string& what,
                                   std::vector<std::string>* warnings) {
+    if (invalid > 0) {
+        warnings->push_back(what + ": " + std::to_string(invalid) + " " + skipped_why +
+                            "; skipped");
+    }
     size_t out_of_order = 0;
     for (size_t i = 1; i < samples.size(); ++i) {
         if (samples[i].stamp_s < samples[i - 1].stamp_s) ++out_of_order;
@@ -94,11 +100,9 @@ Status ReadPrior(const std::string& path, const rosbag::Bag& bag, const std::str
         samples.push_back({stamp_s, *pose});
     }
     const std::string what = path + ": prior topic '" + topic + "'";
-    if (invalid > 0) {
-        summary->warnings.push_back(what + ": " + std::to_string(invalid) +
-                                    " poses were not finite or had a bad quaternion; skipped");
-    }
-    for (const auto& s : SortSamples(std::move(samples), what, &summary->warnings)) {
+    for (const auto& s :
+         SortSamples(std::move(samples), invalid, "poses were not finite or had a bad quaternion",
+                     what, &summary->warnings)) {
         SONARMAP_RETURN_IF_ERROR(summary->prior.Append(s.stamp_s, s.value));
     }
     return Status::Ok();
@@ -130,11 +134,8 @@ Status ReadDepth(const std::string& path, const rosbag::Bag& bag, const std::str
         samples.push_back({stamp_s, depth_m});
     }
     const std::string what = path + ": depth topic '" + topic + "'";
-    if (invalid > 0) {
-        summary->warnings.push_back(what + ": " + std::to_string(invalid) +
-                                    " samples were not finite; skipped");
-    }
-    for (const auto& s : SortSamples(std::move(samples), what, &summary->warnings)) {
+    for (const auto& s : SortSamples(std::move(samples), invalid, "samples were not finite", what,
+                                     &summary->warnings)) {
         summary->depth.push_back({s.stamp_s, s.value});
     }
     return Status::Ok();
@@ -158,11 +159,8 @@ Status ReadGyro(const std::string& path, const rosbag::Bag& bag, const std::stri
         samples.push_back({stamp_s, rate});
     }
     const std::string what = path + ": IMU topic '" + topic + "'";
-    if (invalid > 0) {
-        summary->warnings.push_back(what + ": " + std::to_string(invalid) +
-                                    " angular rates were not finite; skipped");
-    }
-    for (const auto& s : SortSamples(std::move(samples), what, &summary->warnings)) {
+    for (const auto& s : SortSamples(std::move(samples), invalid, "angular rates were not finite",
+                                     what, &summary->warnings)) {
         summary->gyro.push_back({s.stamp_s, s.value});
     }
     return Status::Ok();
