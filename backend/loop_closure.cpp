@@ -56,6 +56,16 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
         problem = "query_voxel_m must be finite and not negative";
     }
     if (voxel_sizes_m.empty()) problem = "voxel_sizes_m needs at least one size";
+    if (!(surface_min_normal_cos >= -1.0 && surface_min_normal_cos <= 1.0)) {
+        problem = "surface_min_normal_cos must be in [-1, 1]";
+    }
+    if (!(surface_max_incidence_deg > 0.0 && surface_max_incidence_deg <= 90.0)) {
+        problem = "surface_max_incidence_deg must be in (0, 90]";
+    }
+    if (!(refine_max_deg >= 0.0 && std::isfinite(refine_max_deg)) ||
+        !(refine_max_m >= 0.0 && std::isfinite(refine_max_m))) {
+        problem = "refine_max_deg and refine_max_m must be finite and not negative";
+    }
     if (!(no_gravity_final_voxel_m >= 0.0 && std::isfinite(no_gravity_final_voxel_m))) {
         problem = "no_gravity_final_voxel_m must be finite and not negative";
     }
@@ -118,20 +128,22 @@ bool LoopCloser::InAcceptedRegion(int query, int target, int region) const {
 
 std::vector<Eigen::Vector3d> LoopCloser::QuerySubmap(
     const std::vector<frontend::Keyframe>& keyframes,
-    const std::vector<Eigen::Isometry3d>& T_world_keyframe, int query) const {
+    const std::vector<Eigen::Isometry3d>& T_world_keyframe, int query,
+    std::vector<Eigen::Vector3d>* viewpoints) const {
     // Keyframes within min_keyframe_gap of the query are never in a target's submap (Verify).
     const int k = config_.QueryWindow();
     const int n = static_cast<int>(keyframes.size());
     std::vector<Eigen::Vector3d> points;
+    viewpoints->clear();
     const Eigen::Isometry3d T_query_world = T_world_keyframe[query].inverse();
     for (int j = std::max(0, query - k); j <= std::min(n - 1, query + k); ++j) {
         const Eigen::Isometry3d T_query_j = T_query_world * T_world_keyframe[j];
         for (const Eigen::Vector3f& p : keyframes[j].points_sonar) {
             points.push_back(T_query_j * p.cast<double>());
         }
+        viewpoints->resize(points.size(), T_query_j.translation());
     }
-    if (config_.query_voxel_m <= 0.0) return points;
-    return frontend::VoxelDownsample(points, config_.query_voxel_m);
+    return points;
 }
 
 LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframes,
@@ -152,13 +164,27 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
     std::vector<Eigen::Vector3d> source(source_f.size());
     for (size_t i = 0; i < source_f.size(); ++i) source[i] = source_f[i].cast<double>();
     // What the match aligns: the query window, or q's own points (not copied).
-    std::vector<Eigen::Vector3d> window;
-    if (config_.QueryWindow() > 0) window = QuerySubmap(keyframes, T_world_keyframe, query);
-    const std::vector<Eigen::Vector3d>& aligned = window.empty() ? source : window;
+    // The query side: all its points and where each was seen from (q's own: its origin), and
+    // what the match aligns, one point per query_voxel_m cell of the window (0: all).
+    std::vector<Eigen::Vector3d> window, window_from;
+    if (config_.QueryWindow() > 0) {
+        window = QuerySubmap(keyframes, T_world_keyframe, query, &window_from);
+    }
+    std::vector<Eigen::Vector3d> thinned, thinned_from;
+    if (!window.empty() && config_.query_voxel_m > 0.0) {
+        for (const size_t i : frontend::VoxelDownsampleIndices(window, config_.query_voxel_m)) {
+            thinned.push_back(window[i]);
+            thinned_from.push_back(window_from[i]);
+        }
+    }
+    const std::vector<Eigen::Vector3d>& whole = window.empty() ? source : window;
+    const std::vector<Eigen::Vector3d>& aligned = thinned.empty() ? whole : thinned;
+    if (window.empty()) window_from.assign(source.size(), Eigen::Vector3d::Zero());
+    const std::vector<Eigen::Vector3d>& aligned_from = thinned.empty() ? window_from : thinned_from;
 
     // The submap: keyframes t-w .. t+w in t's frame, excluding any too close to the query
     // in time (the query's own neighbourhood must not vouch for itself).
-    std::vector<Eigen::Vector3d> submap;
+    std::vector<Eigen::Vector3d> submap, submap_from;
     const int n = static_cast<int>(keyframes.size());
     for (int k = std::max(0, target - config_.submap_window);
          k <= std::min(n - 1, target + config_.submap_window); ++k) {
@@ -167,35 +193,61 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         for (const Eigen::Vector3f& p : keyframes[k].points_sonar) {
             submap.push_back(T_target_k * p.cast<double>());
         }
+        submap_from.resize(submap.size(), T_target_k.translation());
     }
     if (static_cast<int>(submap.size()) < config_.min_points) {
         candidate.reason = "target submap has too few points";
         return candidate;
     }
 
-    // Coarse to fine, point-to-plane against surfels of the submap.
-    Eigen::Isometry3d T = T_target_query_initial;
+    // Coarse to fine, point-to-plane against surfels of the submap, from the initial guess.
+    // `gated` (align): surface-consistent pairs only (surfel_icp.hpp, SurfaceGate), each aligned
+    // point given its normal and incidence by the query side's own surfels at the stage's size.
     GravityConstraint gravity;
     if (config_.gravity_aligned_keyframes) {
         gravity.up_target = T_world_target.linear().transpose().col(2);
         gravity.up_source = T_world_keyframe[query].linear().transpose().col(2);
         gravity.weight = config_.gravity_weight;
     }
-    SurfelIcpResult result;
     std::vector<double> stages = config_.voxel_sizes_m;
     if (!config_.gravity_aligned_keyframes && config_.no_gravity_final_voxel_m > 0.0) {
         stages.push_back(config_.no_gravity_final_voxel_m);
     }
+    // One stage: `iterations` steps at `voxel_m` from T_start.
+    const auto align = [&](bool gated, const Eigen::Isometry3d& T_start, double voxel_m,
+                           int iterations) {
+        SurfaceGate surfaces;
+        std::vector<Eigen::Vector3d> aligned_normals;
+        std::vector<double> aligned_view_cos;
+        if (gated) {
+            const SurfelMap own(whole, window_from, voxel_m);
+            aligned_normals.assign(aligned.size(), Eigen::Vector3d::Zero());
+            aligned_view_cos.assign(aligned.size(), 0.0);
+            for (size_t i = 0; i < aligned.size(); ++i) {
+                Eigen::Vector3d& normal = aligned_normals[i];
+                double mean_view_cos = 0.0;
+                if (!own.SurfaceAt(aligned[i], &normal, &mean_view_cos)) continue;
+                aligned_view_cos[i] = normal.dot((aligned_from[i] - aligned[i]).normalized());
+            }
+            surfaces.source_normals = &aligned_normals;
+            surfaces.source_view_cos = &aligned_view_cos;
+            surfaces.min_normal_cos = config_.surface_min_normal_cos;
+            surfaces.min_view_cos = std::cos(config_.surface_max_incidence_deg * M_PI / 180.0);
+        }
+        const SurfelMap map =
+            gated ? SurfelMap(submap, submap_from, voxel_m) : SurfelMap(submap, voxel_m);
+        return AlignPointToPlane(aligned, map, T_start, voxel_m, iterations, gravity, surfaces);
+    };
+    SurfelIcpResult result;
+    result.T = T_target_query_initial;
     for (size_t stage = 0; stage < stages.size(); ++stage) {
-        const double voxel_m = stages[stage];
         // The no-gravity stage refines a converged match only: one the configured stages did
         // not settle is rejected as it was without it, at no extra cost.
         if (stage == config_.voxel_sizes_m.size() && !result.converged) break;
-        const SurfelMap map(submap, voxel_m);
-        result = AlignPointToPlane(aligned, map, T, voxel_m, config_.max_iterations, gravity);
+        result = align(false, result.T, stages[stage], config_.max_iterations);
         candidate.iterations += result.iterations;
-        T = result.T;
     }
+    const Eigen::Isometry3d T = result.T;
     candidate.constraint_ratio = result.constraint_ratio;
     candidate.information = LoopInformation(result.hessian, T, result.rms_m, result.correspondences,
                                             config_.effective_points);
@@ -239,6 +291,40 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
     } else {
         candidate.accepted = true;
         candidate.reason = "accepted";
+    }
+    if (candidate.accepted && config_.refine_surfaces) {
+        // The accepted match decides; surface-consistent pairs, from where it ended, give the
+        // loop its pose and information when they settle near it.
+        SurfelIcpResult refined;
+        refined.T = T;
+        for (const double voxel_m : stages) {
+            refined = align(true, refined.T, voxel_m, config_.max_iterations);
+            candidate.iterations += refined.iterations;
+        }
+        const Eigen::Isometry3d step = T.inverse() * refined.T;
+        const double step_m = step.translation().norm();
+        const double step_deg = Eigen::AngleAxisd(step.linear()).angle() * 180.0 / M_PI;
+        std::string unused;  // why the refinement is not taken
+        if (!refined.converged) {
+            unused = "it did not converge";
+        } else if (refined.constraint_ratio < config_.min_constraint_ratio) {
+            unused = Format("constraint ratio", refined.constraint_ratio, "<",
+                            config_.min_constraint_ratio);
+        } else if (step_deg > config_.refine_max_deg) {
+            unused = Format("step (deg)", step_deg, ">", config_.refine_max_deg);
+        } else if (step_m > config_.refine_max_m) {
+            unused = Format("step (m)", step_m, ">", config_.refine_max_m);
+        }
+        if (unused.empty()) {
+            candidate.T_target_query = refined.T;
+            candidate.information =
+                LoopInformation(refined.hessian, refined.T, refined.rms_m, refined.correspondences,
+                                config_.effective_points);
+            candidate.refined = true;
+            candidate.reason = "accepted (surface-consistent pose)";
+        } else {
+            candidate.reason = "accepted (surface-consistent refinement not used: " + unused + ")";
+        }
     }
     return candidate;
 }

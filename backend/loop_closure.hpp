@@ -79,6 +79,28 @@ struct LoopClosureConfig {
     double query_voxel_m = 0.15;
     // Coarse-to-fine surfel voxel sizes of the submap (m): the first tolerates ~1 m of drift.
     std::vector<double> voxel_sizes_m = {0.5, 0.25};
+    // The surface-consistent refinement of an accepted loop (backend/surfel_icp.hpp,
+    // SurfaceGate; off by default). The match with all pairs decides whether a loop is
+    // accepted. Then a second match, from where the first ended, keeps only the pairs on the
+    // same side of the same surface (surfels oriented towards the keyframes that saw them,
+    // normals within acos(surface_min_normal_cos)), both seen within surface_max_incidence_deg
+    // of their normals. When it converges, passes min_constraint_ratio and stays within
+    // refine_max_deg and refine_max_m of the first, its pose and Hessian make the loop's edge;
+    // loops.csv says which loops took it, and why the others did not.
+    // Why: nearest points pair the near half of a thin object seen from one side with the far
+    // half seen from the other (the pier's pilings): that match lands 0.26 m off along the
+    // pier's lanes from any start. Fusion PGO with the volume, off -> on: pier mesh 0.0323 /
+    // 0.0323 / 0.0318 -> 0.0240 / 0.0279 / 0.0315 m (seeds 1-3), container_s1 0.0383 -> 0.0303,
+    // cavern_s1 0.0110 -> 0.0106, cave300_s1 0.0386 -> 0.0396, cave700_s1 0.0641 -> 0.0652; false
+    // loops over seeds 1-3 1 -> 1. But the refined loops are as far off the truth along the lane
+    // as before, why the maps gain is not understood, and in the unit tests' tunnel a loop's
+    // pose gets worse (0.053 m, over their 0.05 m) and a region's two loops no longer agree.
+    // So it stays off (docs/benchmarks.md, "Session 26").
+    bool refine_surfaces = false;
+    double refine_max_deg = 0.5;
+    double refine_max_m = 0.5;
+    double surface_min_normal_cos = 0.5;
+    double surface_max_incidence_deg = 70.0;
     // Without gravity_aligned_keyframes (sonar-only odometry) one more stage at this size ends
     // the match (0: none). There the weakest direction is roll about a tunnel's axis, and the
     // 0.25 m surfels leave it ~1 deg off even from the true pose; at 0.125 m it halves.
@@ -141,7 +163,8 @@ struct LoopCandidate {
     int target = 0;
     double distance_m = 0.0;  // between the estimates when proposed
     bool accepted = false;
-    std::string reason;                                                // "accepted" or why not
+    bool refined = false;  // the pose is the surface-consistent refinement's (refine_surfaces)
+    std::string reason;    // "accepted" or why not
     Eigen::Isometry3d T_target_query = Eigen::Isometry3d::Identity();  // verified
     double inlier_ratio = 0.0;
     double overlap = 0.0;
@@ -212,10 +235,13 @@ class LoopCloser {
     const std::vector<LoopCandidate>& held() const { return held_; }
 
   private:
-    // The query's side of the match with a query window (QueryWindow() > 0), in q's frame.
+    // The query's side of the match with a query window (QueryWindow() > 0): all the points
+    // of its keyframes in q's frame; `viewpoints` gets the position, in q's frame, of the
+    // keyframe that saw each.
     std::vector<Eigen::Vector3d> QuerySubmap(const std::vector<frontend::Keyframe>& keyframes,
                                              const std::vector<Eigen::Isometry3d>& T_world_keyframe,
-                                             int query) const;
+                                             int query,
+                                             std::vector<Eigen::Vector3d>* viewpoints) const;
     // Whether (query, target) lies within `region` keyframes at both ends of an accepted (or
     // held) loop.
     bool InAcceptedRegion(int query, int target, int region) const;

@@ -70,17 +70,39 @@ struct PlaneSums {
 SurfelMap::SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m, double sample_m,
                      int min_points)
     : voxel_m_(voxel_m) {
-    // Thin to one point a sample cell (the first), then group by voxel.
-    std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> voxels;
+    Build(points, nullptr, sample_m, min_points);
+}
+
+SurfelMap::SurfelMap(const std::vector<Eigen::Vector3d>& points,
+                     const std::vector<Eigen::Vector3d>& viewpoints, double voxel_m,
+                     double sample_m, int min_points)
+    : voxel_m_(voxel_m), oriented_(viewpoints.size() == points.size()) {
+    Build(points, oriented_ ? &viewpoints : nullptr, sample_m, min_points);
+}
+
+void SurfelMap::Build(const std::vector<Eigen::Vector3d>& points,
+                      const std::vector<Eigen::Vector3d>* viewpoints, double sample_m,
+                      int min_points) {
+    // Thin to one point a sample cell (the first), then group by voxel; `towards` sums the
+    // directions to the sensors that saw a voxel's points.
+    struct Members {
+        std::vector<Eigen::Vector3d> points;
+        Eigen::Vector3d towards = Eigen::Vector3d::Zero();
+    };
+    std::unordered_map<std::uint64_t, Members> voxels;
     std::unordered_map<std::uint64_t, bool> sampled;
-    for (const Eigen::Vector3d& p : points) {
+    for (size_t i = 0; i < points.size(); ++i) {
+        const Eigen::Vector3d& p = points[i];
         const Eigen::Vector3i cell = VoxelOf(p, sample_m);
         if (!sampled.emplace(Key(cell.x(), cell.y(), cell.z()), true).second) continue;
-        const Eigen::Vector3i v = VoxelOf(p, voxel_m);
-        voxels[Key(v.x(), v.y(), v.z())].push_back(p);
+        const Eigen::Vector3i v = VoxelOf(p, voxel_m_);
+        Members& m = voxels[Key(v.x(), v.y(), v.z())];
+        m.points.push_back(p);
+        if (viewpoints != nullptr) m.towards += ((*viewpoints)[i] - p).normalized();
     }
     std::vector<std::uint64_t> keys;  // of surfels_
-    for (auto& [key, members] : voxels) {
+    for (auto& [key, voxel] : voxels) {
+        std::vector<Eigen::Vector3d>& members = voxel.points;
         if (static_cast<int>(members.size()) < min_points) continue;
         Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
         for (const Eigen::Vector3d& p : members) centroid += p;
@@ -93,8 +115,13 @@ SurfelMap::SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m,
         const Eigen::Vector3d lambda = eigen.eigenvalues();  // ascending
         // A surface patch: thin in one direction against the other two.
         if (!(lambda(0) < 0.1 * lambda(1))) continue;
+        Eigen::Vector3d normal = eigen.eigenvectors().col(0);
+        if (normal.dot(voxel.towards) < 0.0) normal = -normal;  // towards the sensors
         keys.push_back(key);
-        surfels_.push_back({eigen.eigenvectors().col(0), std::move(members)});
+        const double view_cos =
+            viewpoints != nullptr ? normal.dot(voxel.towards) / static_cast<double>(members.size())
+                                  : 1.0;
+        surfels_.push_back({normal, std::move(members), view_cos});
     }
     size_t size = 16;
     while (size < 2 * keys.size()) size *= 2;
@@ -124,11 +151,22 @@ int SurfelMap::Find(std::uint64_t key) const {
     }
 }
 
+bool SurfelMap::SurfaceAt(const Eigen::Vector3d& p, Eigen::Vector3d* normal,
+                          double* view_cos) const {
+    const Eigen::Vector3i v = VoxelOf(p, voxel_m_);
+    const int found = Find(Key(v.x(), v.y(), v.z()));
+    if (found < 0) return false;
+    const Surfel& s = surfels_[static_cast<size_t>(found)];
+    *normal = s.normal;
+    *view_cos = s.view_cos;
+    return true;
+}
+
 // The 27 voxels around p's, its own first: a neighbour whose nearest face or edge or corner is
 // already farther than the best point cannot hold a nearer one and is skipped (the same answer
 // as visiting all 27). With `memo`, its answer is reused while it holds (NearestMemo).
 bool SurfelMap::Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen::Vector3d* normal,
-                        double* distance_m, NearestMemo* memo) const {
+                        double* distance_m, NearestMemo* memo, double* view_cos) const {
     const Eigen::Vector3i v = VoxelOf(p, voxel_m_);
     const std::uint64_t own = Key(v.x(), v.y(), v.z());
     if (memo != nullptr && memo->surfel >= 0 && memo->voxel == own &&
@@ -137,6 +175,7 @@ bool SurfelMap::Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen:
         *point = s.points[static_cast<size_t>(memo->point)];
         *normal = s.normal;
         *distance_m = (*point - p).norm();
+        if (view_cos) *view_cos = s.view_cos;
         return true;
     }
     // Squared distance from p to the voxel's lower and upper face along each axis.
@@ -193,26 +232,45 @@ bool SurfelMap::Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen:
     *point = s.points[static_cast<size_t>(best_point)];
     *normal = s.normal;
     *distance_m = std::sqrt(best2);
+    if (view_cos) *view_cos = s.view_cos;
     return true;
 }
 
 SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, const SurfelMap& map,
                                   const Eigen::Isometry3d& T_initial, double max_distance_m,
-                                  int max_iterations, const GravityConstraint& gravity) {
+                                  int max_iterations, const GravityConstraint& gravity,
+                                  const SurfaceGate& surfaces) {
     SurfelIcpResult result;
     result.T = T_initial;
     const double kappa = 0.5 * map.voxel_m();  // Geman-McClure scale of Eq. (2)
     Matrix6d H = Matrix6d::Zero();
     std::vector<SurfelMap::NearestMemo> memos(source.size());  // one per source point
+    const bool gated = map.oriented() && surfaces.source_normals != nullptr &&
+                       surfaces.source_view_cos != nullptr &&
+                       surfaces.source_normals->size() == source.size() &&
+                       surfaces.source_view_cos->size() == source.size();
     for (int iteration = 0; iteration < max_iterations; ++iteration) {
         const PlaneSums sums = tbb::parallel_deterministic_reduce(
             tbb::blocked_range<size_t>(0, source.size(), 256), PlaneSums{},
             [&](const tbb::blocked_range<size_t>& range, PlaneSums part) {
                 for (size_t i = range.begin(); i != range.end(); ++i) {
+                    if (gated) {
+                        const Eigen::Vector3d& ns = (*surfaces.source_normals)[i];
+                        if (ns.isZero() || (*surfaces.source_view_cos)[i] < surfaces.min_view_cos) {
+                            continue;
+                        }
+                    }
                     const Eigen::Vector3d q = result.T * source[i];
                     Eigen::Vector3d c, n;
-                    double d = 0.0;
-                    if (!map.Nearest(q, &c, &n, &d, &memos[i]) || d > max_distance_m) continue;
+                    double d = 0.0, view_cos = 1.0;
+                    if (!map.Nearest(q, &c, &n, &d, &memos[i], &view_cos) || d > max_distance_m) {
+                        continue;
+                    }
+                    if (gated && (view_cos < surfaces.min_view_cos ||
+                                  n.dot(result.T.linear() * (*surfaces.source_normals)[i]) <
+                                      surfaces.min_normal_cos)) {
+                        continue;
+                    }
                     const double r = n.dot(q - c);
                     Eigen::Matrix<double, 1, 6> J;
                     J.head<3>() = n.transpose();

@@ -31,6 +31,12 @@ class SurfelMap {
     // `sample_m` cell; voxels with fewer than `min_points` points, or not planar, hold none.
     SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m, double sample_m = 0.05,
               int min_points = 6);
+    // The same with the sensor position that saw each point (one per point): every normal is
+    // then oriented towards the side its points were seen from (oriented()), and each surfel
+    // knows how squarely it was seen (the mean cosine of its points' incidence).
+    SurfelMap(const std::vector<Eigen::Vector3d>& points,
+              const std::vector<Eigen::Vector3d>& viewpoints, double voxel_m,
+              double sample_m = 0.05, int min_points = 6);
 
     // A search's answer kept for the next query of the same source point, as
     // frontend::VoxelHashMap::NearestMemo: while the query stays in the same voxel (the same
@@ -45,26 +51,34 @@ class SurfelMap {
     };
 
     size_t size() const { return surfels_.size(); }
+    bool oriented() const { return oriented_; }
+    // The surfel of p's own voxel: its normal and the mean cosine of its points' incidence (1
+    // when not oriented); false when that voxel holds none.
+    bool SurfaceAt(const Eigen::Vector3d& p, Eigen::Vector3d* normal, double* view_cos) const;
     // The most slots a lookup of a held voxel visits (1: at its hash's slot): the index's health.
     size_t LongestProbe() const;
     double voxel_m() const { return voxel_m_; }
-    // The submap point nearest `p` among the 27 voxels around it, with its voxel's normal;
-    // `memo` (optional) is used and updated.
+    // The submap point nearest `p` among the 27 voxels around it, with its voxel's normal (and
+    // incidence cosine, optional); `memo` (optional) is used and updated.
     bool Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen::Vector3d* normal,
-                 double* distance_m, NearestMemo* memo = nullptr) const;
+                 double* distance_m, NearestMemo* memo = nullptr, double* view_cos = nullptr) const;
 
   private:
     struct Surfel {
         Eigen::Vector3d normal;
         std::vector<Eigen::Vector3d> points;
+        double view_cos = 1.0;  // mean cos(incidence) of the points from their sensors
     };
     struct Slot {
         std::uint64_t key = 0;
         int surfel = -1;  // -1: free
     };
     int Find(std::uint64_t key) const;  // the surfel of voxel `key`, or -1
+    void Build(const std::vector<Eigen::Vector3d>& points,
+               const std::vector<Eigen::Vector3d>* viewpoints, double sample_m, int min_points);
 
     double voxel_m_;
+    bool oriented_ = false;
     std::vector<Surfel> surfels_;
     std::vector<Slot> table_;  // voxel key -> surfel, open addressing (linear probing)
 };
@@ -93,11 +107,40 @@ struct GravityConstraint {
     double weight = 0.0;
 };
 
+// Surface-consistent pairs (backend/loop_closure.hpp, refine_surfaces), for an oriented map and
+// source points with their own surfels (normal oriented towards the sensor, incidence cosine;
+// a zero normal: the point lies in no planar voxel). A pair is kept only when
+//   n_map . R n_source >= min_normal_cos          (the same side of the same surface)
+//   view_cos_map, view_cos_source >= min_view_cos  (both seen squarely enough)
+// and a source point without a surfel is not matched (the map holds none in such voxels
+// either). Two biases of nearest points that do not cancel between views from different sides,
+// both measured on the simulated pier (docs/benchmarks.md, "Session 22"):
+// - the far face of a thin object: passes in opposite directions see opposite halves of each
+//   piling (radius 0.15-0.2 m), and nearest points pair a near half with a far one. With the
+//   ranges replaced by the truth and the match started at the true pose, loop matches landed
+//   0.12-0.22 m off along the lane; with this gate 0.04-0.10 m. The gate does not find the
+//   lane position either, though: from 0.3 m off it ends 0.22 m off ("Session 26"). What it
+//   removes is the false certainty, not the offset.
+// - grazing echoes read short: the sensor reports the strongest return of a footprint that
+//   spans up to metres of range on a surface met at a grazing angle, and the nearer part wins.
+//   On the pier's sand (axis truth against the reported range): -0.03 m at 60-70 deg,
+//   -0.09 m at 70-80 deg, -0.19 m beyond. Heading up and down its 9 deg slope the two passes'
+//   seabeds then sit at different heights, and the match trades height for distance along the
+//   slope.
+struct SurfaceGate {
+    const std::vector<Eigen::Vector3d>* source_normals = nullptr;  // one per source point
+    const std::vector<double>* source_view_cos = nullptr;          // one per source point
+    double min_normal_cos = 0.5;
+    double min_view_cos = 0.0;
+};
+
 // Aligns `source` to `map` from `T_initial`; correspondences farther than max_distance_m from
 // a surfel centroid are ignored. `gravity` (weight 0: none) adds Eq. (3); the Hessian reported
-// stays that of the points alone.
+// stays that of the points alone. `surfaces` (both vectors given, the map oriented) keeps only
+// surface-consistent pairs (SurfaceGate).
 SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, const SurfelMap& map,
                                   const Eigen::Isometry3d& T_initial, double max_distance_m,
-                                  int max_iterations, const GravityConstraint& gravity = {});
+                                  int max_iterations, const GravityConstraint& gravity = {},
+                                  const SurfaceGate& surfaces = {});
 
 }  // namespace sonarmap::backend

@@ -6,12 +6,15 @@
 //
 //   loop_probe DATASET RUN_DIR --query Q --target T [--windows estimate|truth|odometry]
 //              [--ranges reported|direct|truth] [--keep-materials 1,3] [--truth-materials 1]
-//              [--no-gravity]
+//              [--no-gravity] [--surfaces default|on|off] [--shift X Y Z]
 //
 // Q and T are keyframe numbers (loops.csv's `query` and `target`). The keyframes' scans come
 // from DATASET, their poses from RUN_DIR/keyframes.csv (the run's final estimates),
 // groundtruth.tum (truth) or RUN_DIR/odometry.tum; the match starts from the same poses (so
-// from the true relative pose with --windows truth). Ranges: as reported; only the direct pixels
+// from the true relative pose with --windows truth; --shift moves the query's side of the
+// match by X Y Z metres in the query keyframe's frame first, to see where a match lands from
+// a wrong start). --surfaces turns the surface-consistent refinement of loops
+// (refine_surfaces) on or off against the default. Ranges: as reported; only the direct pixels
 // (the labels); or each direct pixel's axis ray-cast against the truth mesh. The truth mesh's
 // triangle labels (material ids, sim/materials.hpp) pick the pixels kept (--keep-materials)
 // and, with direct ranges, those given their true range (--truth-materials).
@@ -20,7 +23,8 @@
 //
 // The reported range minus the axis truth of the direct pixels of scans N..M-1 (every 2nd
 // column), by material and by incidence (10-degree bins): mean and rms.
-// docs/benchmarks.md, "Session 22", has both in use on the pier and the container.
+// docs/benchmarks.md, "Session 22", has both in use on the pier and the container; "Session 26"
+// uses --shift.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdint>
@@ -46,7 +50,8 @@ using namespace sonarmap;
 
 struct Args {
     std::string dataset, run_dir, windows = "estimate", ranges = "reported";
-    std::string keep_materials, truth_materials;
+    std::string keep_materials, truth_materials, surfaces = "default";
+    std::vector<double> shift;  // query-side start offset, m in the query keyframe's frame
     int query = -1, target = -1, from = 0, to = 300;
     bool range_bias = false, no_gravity = false;
 };
@@ -148,6 +153,11 @@ int main(int argc, char** argv) {
     app.add_option("--keep-materials", args.keep_materials, "Keep only pixels on these ids");
     app.add_option("--truth-materials", args.truth_materials,
                    "With --ranges direct: the true range on these ids");
+    app.add_option("--surfaces", args.surfaces,
+                   "The surface-consistent refinement of loops: default, on or off")
+        ->check(CLI::IsMember({"default", "on", "off"}));
+    app.add_option("--shift", args.shift, "Start the query side this far off (x y z, m, its frame)")
+        ->expected(3);
     app.add_flag("--no-gravity", args.no_gravity, "Sonar-only keyframes (no tilt constraint)");
     app.add_flag("--range-bias", args.range_bias, "Reported minus true range by incidence");
     app.add_option("--from", args.from, "--range-bias: first scan");
@@ -195,6 +205,7 @@ int main(int argc, char** argv) {
 
     backend::LoopClosureConfig config;
     config.gravity_aligned_keyframes = !args.no_gravity;
+    if (args.surfaces != "default") config.refine_surfaces = args.surfaces == "on";
     const int reach = std::max(config.submap_window, config.query_window_keyframes);
     const SensorModel& sensor = dataset->info().sensor;
     const frontend::PreprocessConfig preprocess;
@@ -261,6 +272,16 @@ int main(int argc, char** argv) {
         }
     }
 
+    if (args.shift.size() == 3) {
+        // The query side's keyframes moved together, so the window keeps its shape.
+        const Eigen::Vector3d d = T_world_keyframe[args.query].linear() *
+                                  Eigen::Vector3d(args.shift[0], args.shift[1], args.shift[2]);
+        for (int k = 0; k < n; ++k) {
+            if (std::abs(k - args.query) <= config.QueryWindow()) {
+                T_world_keyframe[k].translation() += d;
+            }
+        }
+    }
     const backend::LoopCloser closer(config);
     const backend::LoopCandidate c =
         closer.Verify(keyframes, T_world_keyframe, 100.0, args.query, args.target);

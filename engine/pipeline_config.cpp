@@ -182,6 +182,10 @@ const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"effective_points", &LoopConfig::effective_points},
     {"no_gravity_final_voxel_m", &LoopConfig::no_gravity_final_voxel_m},
     {"query_voxel_m", &LoopConfig::query_voxel_m},
+    {"surface_min_normal_cos", &LoopConfig::surface_min_normal_cos},
+    {"surface_max_incidence_deg", &LoopConfig::surface_max_incidence_deg},
+    {"refine_max_deg", &LoopConfig::refine_max_deg},
+    {"refine_max_m", &LoopConfig::refine_max_m},
 };
 const std::pair<const char*, int LoopConfig::*> kLoopIntegers[] = {
     {"min_keyframe_gap", &LoopConfig::min_keyframe_gap},
@@ -209,6 +213,9 @@ Status ParseLoopClosure(const YAML::Node& node, const std::string& where,
         if (key == "hold_lone_loops_without_gravity") {
             known = true;
             ok = Scalar(entry.second, &loops->hold_lone_loops_without_gravity);
+        } else if (key == "refine_surfaces") {
+            known = true;
+            ok = Scalar(entry.second, &loops->refine_surfaces);
         } else if (key == "voxel_sizes_m") {
             known = true;
             ok = entry.second.IsSequence();
@@ -281,6 +288,7 @@ nlohmann::json GraphConfigJson(const LoopGraphConfig& graph) {
     for (const auto& [name, field] : kLoopIntegers) loops[name] = graph.loops.*field;
     loops["voxel_sizes_m"] = graph.loops.voxel_sizes_m;
     loops["hold_lone_loops_without_gravity"] = graph.loops.hold_lone_loops_without_gravity;
+    loops["refine_surfaces"] = graph.loops.refine_surfaces;
     return j;
 }
 

@@ -103,7 +103,7 @@ inline constexpr int kOfflineVolumeScanStride = 3;
 //     loop_closure holds backend::LoopClosureConfig's fields by their names (defaults and
 //     meaning there), e.g. {search_radius_m: 8, min_keyframe_gap: 30, min_time_gap_s: 60,
 //     submap_window: 10, query_window_keyframes: 6, voxel_sizes_m: [0.5, 0.25],
-//     min_inlier_ratio: 0.6,
+//     min_inlier_ratio: 0.6, refine_surfaces: false,
 //     hold_lone_loops_without_gravity: true}; not gravity_aligned_keyframes, which the mode sets.
 // A missing file is NotFound; malformed YAML, unknown keys and bad values are ParseError or
 // InvalidArgument naming the file and the key.

@@ -75,6 +75,15 @@ std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sen
 
 std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
                                              double voxel_m) {
+    std::vector<Eigen::Vector3d> kept;
+    const std::vector<size_t> indices = VoxelDownsampleIndices(points, voxel_m);
+    kept.reserve(indices.size());
+    for (const size_t i : indices) kept.push_back(points[i]);
+    return kept;
+}
+
+std::vector<size_t> VoxelDownsampleIndices(const std::vector<Eigen::Vector3d>& points,
+                                           double voxel_m) {
     // The voxels seen so far: an open-addressing set of packed keys (21 bits an axis, as
     // VoxelHashMap's), power-of-two size at least twice the points; the first point of each
     // voxel is kept, in input order.
@@ -83,10 +92,10 @@ std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>&
     size_t size = 16;
     while (size < 2 * points.size()) size *= 2;
     std::vector<std::uint64_t> seen(size, kFree);
-    std::vector<Eigen::Vector3d> kept;
+    std::vector<size_t> kept;
     kept.reserve(points.size());
-    for (const Eigen::Vector3d& p : points) {
-        const Voxel v = ToVoxel(p, voxel_m);
+    for (size_t i = 0; i < points.size(); ++i) {
+        const Voxel v = ToVoxel(points[i], voxel_m);
         const std::uint64_t key = ((static_cast<std::uint64_t>(v.x()) & kMask) << 42) |
                                   ((static_cast<std::uint64_t>(v.y()) & kMask) << 21) |
                                   (static_cast<std::uint64_t>(v.z()) & kMask);
@@ -94,7 +103,7 @@ std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>&
         while (seen[slot] != kFree && seen[slot] != key) slot = (slot + 1) & (size - 1);
         if (seen[slot] == key) continue;
         seen[slot] = key;
-        kept.push_back(p);
+        kept.push_back(i);
     }
     return kept;
 }

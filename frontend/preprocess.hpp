@@ -31,5 +31,8 @@ std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sen
 // One point per cell of a `voxel_m` grid (the first one seen), in input order.
 std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
                                              double voxel_m);
+// The same as indices into `points`, increasing.
+std::vector<size_t> VoxelDownsampleIndices(const std::vector<Eigen::Vector3d>& points,
+                                           double voxel_m);
 
 }  // namespace sonarmap::frontend

@@ -419,6 +419,110 @@ TEST(LoopQueryWindowTest, NeighboursOfTheQueryPinAMatchItCouldNotPinAlone) {
     EXPECT_NE(why.find("below min_keyframe_gap"), std::string::npos) << why;
 }
 
+// A rippled seabed with a row of pilings down the middle. Passes
+// in opposite directions on either side of the row each see the pilings' halves that face them.
+// Nearest points pair one half with the other, and the match slides across the row; with
+// the surface-consistent refinement (refine_surfaces) a point pairs only with a surface seen from
+// its own side, and the loop lands nearer the truth, less sure across the row.
+std::vector<Eigen::Vector3f> PierView(const Eigen::Isometry3d& T_world_sonar) {
+    struct Point {
+        Eigen::Vector3d p, n;  // n: the side that faces the water
+    };
+    std::vector<Point> world;
+    // A seabed rippled mostly across the row, seen from above by both passes.
+    const auto seabed = [](double x, double y) {
+        return -3.0 + 0.03 * std::sin(x / 1.5) + 0.1 * std::sin(y / 1.3 + 0.2 * x);
+    };
+    for (double x = -12.0; x <= 12.0; x += 0.1) {
+        for (double y = -3.5; y <= 3.5; y += 0.1) {
+            const Eigen::Vector3d n(
+                -0.03 / 1.5 * std::cos(x / 1.5) - 0.02 * std::cos(y / 1.3 + 0.2 * x),
+                -0.1 / 1.3 * std::cos(y / 1.3 + 0.2 * x), 1.0);
+            world.push_back({{x, y, seabed(x, y)}, n.normalized()});
+        }
+    }
+    for (double x0 = -8.0; x0 <= 8.0; x0 += 2.0) {
+        for (double a = 0.0; a < 2.0 * M_PI; a += M_PI / 36.0) {
+            const Eigen::Vector3d n(std::cos(a), std::sin(a), 0.0);
+            const Eigen::Vector3d foot = Eigen::Vector3d(x0, 0.0, 0.0) + 0.2 * n;
+            for (double z = seabed(foot.x(), foot.y()); z <= 1.0; z += 0.05) {
+                world.push_back({Eigen::Vector3d(foot.x(), foot.y(), z), n});
+            }
+        }
+    }
+    const Eigen::Vector3d eye = T_world_sonar.translation();
+    const Eigen::Vector3d ahead = T_world_sonar.linear().col(0);
+    std::vector<Eigen::Vector3f> points;
+    const Eigen::Isometry3d T_sonar_world = T_world_sonar.inverse();
+    for (const Point& w : world) {
+        const Eigen::Vector3d to_eye = eye - w.p;
+        const double range = to_eye.norm();
+        if (range > 10.0 || w.n.dot(to_eye) <= 0.0) continue;  // out of range, or its back
+        if (-to_eye.dot(ahead) < std::cos(M_PI / 3.0) * range) continue;  // outside a 120 deg cone
+        points.push_back((T_sonar_world * w.p).cast<float>());
+    }
+    return points;
+}
+
+TEST(LoopSurfaceGateTest, PairsOnlySurfacesSeenFromTheSameSide) {
+    std::vector<frontend::Keyframe> keyframes;
+    std::vector<Eigen::Isometry3d> truth, estimate;
+    const auto add = [&](double x, double y, double yaw_deg) {
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.linear() =
+            Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        T.translation() << x, y, 0.0;
+        frontend::Keyframe keyframe;
+        keyframe.stamp_s = static_cast<double>(keyframes.size());
+        keyframe.T_world_sonar = T;
+        keyframe.points_sonar = PierView(T);
+        keyframes.push_back(std::move(keyframe));
+        truth.push_back(T);
+    };
+    // The target pass along y = -2.5 heading +x, looking across the row (+y); the query pass
+    // back along y = +2.5 heading -x, looking -y. Its estimate is 0.15 m and 1 deg off.
+    for (int i = 0; i <= 20; ++i) add(-10.0 + i, -2.5, 90.0);
+    for (int j = 21; j <= 41; ++j) add(10.0 - (j - 21), 2.5, -90.0);
+    const Eigen::Isometry3d drift = Perturb(Eigen::Isometry3d::Identity(), {0.1, 0.1, 0.05}, 1.0);
+    for (size_t k = 0; k < truth.size(); ++k)
+        estimate.push_back(k > 20 ? drift * truth[k] : truth[k]);
+    const int query = 31, target = 10;  // both at x = 0
+    const Eigen::Isometry3d true_relative = truth[target].inverse() * truth[query];
+    LoopClosureConfig config;
+    config.min_keyframe_gap = 3;
+    config.query_window_keyframes = 2;
+    config.gravity_aligned_keyframes = true;
+    ASSERT_TRUE(config.IsValid(nullptr));
+    const LoopCandidate nearest =
+        LoopCloser(config).Verify(keyframes, estimate, 20.0, query, target);
+    config.refine_surfaces = true;
+    const LoopCandidate refined =
+        LoopCloser(config).Verify(keyframes, estimate, 20.0, query, target);
+    ASSERT_TRUE(nearest.accepted) << nearest.reason;
+    EXPECT_FALSE(nearest.refined);
+    ASSERT_TRUE(refined.accepted) << refined.reason;
+    ASSERT_TRUE(refined.refined) << refined.reason;
+    EXPECT_EQ(refined.reason, "accepted (surface-consistent pose)");
+    // The match with all pairs decides: the same acceptance figures.
+    EXPECT_EQ(refined.inlier_ratio, nearest.inlier_ratio);
+    EXPECT_EQ(refined.overlap, nearest.overlap);
+    // The far faces pull the passes together: the error lies across the row, which is the
+    // query's x (it looks at the row, world -y). The refinement takes most of it out.
+    const Eigen::Vector3d e = (true_relative.inverse() * nearest.T_target_query).translation();
+    EXPECT_GT(std::abs(e.x()), 0.015);
+    const Eigen::Isometry3d error = true_relative.inverse() * refined.T_target_query;
+    EXPECT_LT(std::abs(error.translation().x()), 0.01);
+    EXPECT_LT(error.translation().norm(), 0.02);
+    EXPECT_LT(Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, 0.1);
+    // And it is less sure across the row, where the far faces had made it sure.
+    const auto sigma_across_m = [&](const LoopCandidate& loop) {
+        const Eigen::Matrix3d covariance = loop.information.inverse().topLeftCorner<3, 3>();
+        const Eigen::Vector3d d = truth[target].linear().transpose() * Eigen::Vector3d::UnitY();
+        return std::sqrt(d.dot(covariance * d));
+    };
+    EXPECT_GT(sigma_across_m(refined), 1.5 * sigma_across_m(nearest));
+}
+
 // Without gravity a verified loop with no accepted neighbour is held; a second loop of the
 // revisit (outside its region, within consistency_keyframes) that agrees releases it.
 TEST_F(LoopClosureTest, WithoutGravityALoneLoopIsHeldUntilASecondAgrees) {

@@ -418,7 +418,7 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
     for (const auto& [key, value] : defaults["loop_closure"].items()) {
         keys.emplace_back("loop_closure", key);
     }
-    EXPECT_EQ(keys.size(), 15u + 29u) << "every graph and loop closure setting is reported";
+    EXPECT_EQ(keys.size(), 15u + 34u) << "every graph and loop closure setting is reported";
     for (const auto& [section, key] : keys) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
@@ -462,6 +462,12 @@ TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
         LoadGraphConfig(files.Write("negative.yaml", "odometry_sigma_m_per_unaided: -0.1\n"));
     ASSERT_FALSE(negative.ok());
     EXPECT_NE(message(negative).find("per unaided scan"), std::string::npos) << message(negative);
+    const auto grazing = LoadGraphConfig(
+        files.Write("grazing.yaml", "loop_closure: {surface_max_incidence_deg: 0}\n"));
+    ASSERT_FALSE(grazing.ok());
+    EXPECT_NE(message(grazing).find("surface_max_incidence_deg must be in (0, 90]"),
+              std::string::npos)
+        << message(grazing);
     EXPECT_EQ(LoadGraphConfig(files.Path("missing.yaml")).status().code(), ErrorCode::kNotFound);
     const auto complex = LoadGraphConfig(files.Write("complex.yaml", "{[1, 2]: 3}\n"));
     ASSERT_FALSE(complex.ok());
