@@ -90,10 +90,11 @@ struct LoopClosureConfig {
     // Why: nearest points pair the near half of a thin object seen from one side with the far
     // half seen from the other (the pier's pilings): that match lands 0.26 m off along the
     // pier's lanes from any start. Fusion PGO with the volume, off -> on: pier mesh 0.0323 /
-    // 0.0323 / 0.0318 -> 0.0240 / 0.0279 / 0.0315 m (seeds 1-3), container_s1 0.0383 -> 0.0303,
-    // cavern_s1 0.0110 -> 0.0106, cave300_s1 0.0386 -> 0.0396, cave700_s1 0.0641 -> 0.0652; false
-    // loops over seeds 1-3 1 -> 1. But the refined loops are as far off the truth along the lane
-    // as before, why the maps gain is not understood, and in the unit tests' tunnel a loop's
+    // 0.0323 / 0.0318 / 0.0287 / 0.0304 / 0.0314 -> 0.0240 / 0.0279 / 0.0315 / 0.0319 / 0.0293 /
+    // 0.0309 m (seeds 1-6), container_s1 0.0383 -> 0.0303, cavern_s1 0.0110 -> 0.0106,
+    // cave300_s1 0.0386 -> 0.0396, cave700_s1 0.0641 -> 0.0652; false loops over seeds 1-3
+    // 1 -> 1. But the refined loops are as far off the truth along the lane as before, why the
+    // maps gain is not understood, one pier seed loses, and in the unit tests' tunnel a loop's
     // pose gets worse (0.053 m, over their 0.05 m) and a region's two loops no longer agree.
     // So it stays off (docs/benchmarks.md, "Session 26").
     bool refine_surfaces = false;
