@@ -273,6 +273,9 @@ int main(int argc, char** argv) {
     }
 
     if (args.shift.size() == 3) {
+        for (const double x : args.shift) {
+            if (!std::isfinite(x)) return Fail(InvalidArgument("--shift needs finite metres"));
+        }
         // The query side's keyframes moved together, so the window keeps its shape.
         const Eigen::Vector3d d = T_world_keyframe[args.query].linear() *
                                   Eigen::Vector3d(args.shift[0], args.shift[1], args.shift[2]);
