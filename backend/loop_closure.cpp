@@ -297,8 +297,9 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         // loop its pose and information when they settle near it.
         SurfelIcpResult refined;
         refined.T = T;
-        for (const double voxel_m : stages) {
-            refined = align(true, refined.T, voxel_m, config_.max_iterations);
+        for (size_t stage = 0; stage < stages.size(); ++stage) {
+            if (stage == config_.voxel_sizes_m.size() && !refined.converged) break;  // as above
+            refined = align(true, refined.T, stages[stage], config_.max_iterations);
             candidate.iterations += refined.iterations;
         }
         const Eigen::Isometry3d step = T.inverse() * refined.T;
