@@ -134,14 +134,14 @@ std::vector<Eigen::Vector3d> LoopCloser::QuerySubmap(
     const int k = config_.QueryWindow();
     const int n = static_cast<int>(keyframes.size());
     std::vector<Eigen::Vector3d> points;
-    viewpoints->clear();
+    if (viewpoints != nullptr) viewpoints->clear();
     const Eigen::Isometry3d T_query_world = T_world_keyframe[query].inverse();
     for (int j = std::max(0, query - k); j <= std::min(n - 1, query + k); ++j) {
         const Eigen::Isometry3d T_query_j = T_query_world * T_world_keyframe[j];
         for (const Eigen::Vector3f& p : keyframes[j].points_sonar) {
             points.push_back(T_query_j * p.cast<double>());
         }
-        viewpoints->resize(points.size(), T_query_j.translation());
+        if (viewpoints != nullptr) viewpoints->resize(points.size(), T_query_j.translation());
     }
     return points;
 }
@@ -164,22 +164,25 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
     std::vector<Eigen::Vector3d> source(source_f.size());
     for (size_t i = 0; i < source_f.size(); ++i) source[i] = source_f[i].cast<double>();
     // What the match aligns: the query window, or q's own points (not copied).
-    // The query side: all its points and where each was seen from (q's own: its origin), and
-    // what the match aligns, one point per query_voxel_m cell of the window (0: all).
+    // The query side: all its points and, for the refinement only (refine_surfaces), where each
+    // was seen from (q's own: its origin); what the match aligns, one point per query_voxel_m
+    // cell of the window (0: all).
+    const bool viewpoints = config_.refine_surfaces;
     std::vector<Eigen::Vector3d> window, window_from;
     if (config_.QueryWindow() > 0) {
-        window = QuerySubmap(keyframes, T_world_keyframe, query, &window_from);
+        window =
+            QuerySubmap(keyframes, T_world_keyframe, query, viewpoints ? &window_from : nullptr);
     }
     std::vector<Eigen::Vector3d> thinned, thinned_from;
     if (!window.empty() && config_.query_voxel_m > 0.0) {
         for (const size_t i : frontend::VoxelDownsampleIndices(window, config_.query_voxel_m)) {
             thinned.push_back(window[i]);
-            thinned_from.push_back(window_from[i]);
+            if (viewpoints) thinned_from.push_back(window_from[i]);
         }
     }
     const std::vector<Eigen::Vector3d>& whole = window.empty() ? source : window;
     const std::vector<Eigen::Vector3d>& aligned = thinned.empty() ? whole : thinned;
-    if (window.empty()) window_from.assign(source.size(), Eigen::Vector3d::Zero());
+    if (viewpoints && window.empty()) window_from.assign(source.size(), Eigen::Vector3d::Zero());
     const std::vector<Eigen::Vector3d>& aligned_from = thinned.empty() ? window_from : thinned_from;
 
     // The submap: keyframes t-w .. t+w in t's frame, excluding any too close to the query
@@ -193,7 +196,7 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         for (const Eigen::Vector3f& p : keyframes[k].points_sonar) {
             submap.push_back(T_target_k * p.cast<double>());
         }
-        submap_from.resize(submap.size(), T_target_k.translation());
+        if (viewpoints) submap_from.resize(submap.size(), T_target_k.translation());
     }
     if (static_cast<int>(submap.size()) < config_.min_points) {
         candidate.reason = "target submap has too few points";
