@@ -32,9 +32,10 @@ struct OdometryRunSummary {
     double mean_iterations = 0.0;  // over registered scans
     double mean_points = 0.0;      // preprocessed points per scan
     double final_threshold_m = 0.0;
-    double odometry_s = 0.0;   // time inside Odometry::Register
-    double wall_s = 0.0;       // including reading the dataset (RunOdometry only)
-    double scans_per_s = 0.0;  // scans / odometry_s
+    double final_vio_scale = 1.0;  // Eq. (10b)'s learnt correction of the VIO (1: off)
+    double odometry_s = 0.0;       // time inside Odometry::Register
+    double wall_s = 0.0;           // including reading the dataset (RunOdometry only)
+    double scans_per_s = 0.0;      // scans / odometry_s
 };
 
 struct OdometryRunResult {

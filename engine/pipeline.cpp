@@ -99,6 +99,7 @@ struct Pipeline::Impl {
         o.mean_iterations = o.registered > 0 ? static_cast<double>(iterations) / o.registered : 0.0;
         o.mean_points = points / o.scans;
         o.final_threshold_m = odometry->ThresholdM();
+        o.final_vio_scale = odometry->VioScale();
         o.scans_per_s = o.odometry_s > 0.0 ? o.scans / o.odometry_s : 0.0;
     }
 

@@ -80,6 +80,7 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options,
     odometry_report["depth_levelings"] = s.odometry.levelings;
     odometry_report["mean_iterations"] = s.odometry.mean_iterations;
     odometry_report["mean_points"] = s.odometry.mean_points;
+    odometry_report["final_vio_scale"] = s.odometry.final_vio_scale;
     report["loop_candidates"] = s.loop_candidates;
     report["loops_accepted"] = s.loops_accepted;
     report["loops_pruned"] = s.loops_pruned;

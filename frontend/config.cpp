@@ -94,6 +94,9 @@ const std::map<std::string, Key>& Keys() {
         SONARMAP_KEY(prior, gyro_in_vio_gaps, bool),
         SONARMAP_KEY(prior, gyro_without_vio, bool),
         SONARMAP_KEY(prior, gyro_rotation_weight, double),
+        SONARMAP_KEY(prior, vio_scale_window_m, double),
+        SONARMAP_KEY(prior, vio_scale_min_step_m, double),
+        SONARMAP_KEY(prior, vio_scale_max_error, double),
         SONARMAP_KEY(depth, enabled, bool),
         SONARMAP_KEY(depth, weight, double),
         SONARMAP_KEY(depth, prior_only_gain, double),
@@ -182,6 +185,15 @@ bool OdometryConfig::IsValid(std::string* why) const {
         return Fail(why, "prior.cv_tilt_rate_damping must be from 0 to 1");
     }
     if (prior.vio_startup_scans < 0) return Fail(why, "prior.vio_startup_scans must be >= 0");
+    if (!(std::isfinite(prior.vio_scale_window_m) && prior.vio_scale_window_m >= 0.0)) {
+        return Fail(why, "prior.vio_scale_window_m must be >= 0 (0: off)");
+    }
+    if (!Positive(prior.vio_scale_min_step_m)) {
+        return Fail(why, "prior.vio_scale_min_step_m must be > 0");
+    }
+    if (!(prior.vio_scale_max_error > 0.0 && prior.vio_scale_max_error < 0.5)) {
+        return Fail(why, "prior.vio_scale_max_error must be in (0, 0.5)");
+    }
     for (const double weight :
          {prior.gravity_weight, prior.vio_translation_weight, prior.vio_rotation_weight,
           prior.cv_translation_weight, prior.cv_rotation_weight, prior.gyro_rotation_weight}) {

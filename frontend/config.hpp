@@ -178,6 +178,25 @@ struct MotionPriorConfig {
     // its error over a 0.2 s scan interval is ~0.003 deg of noise and bias.
     double gyro_rotation_weight = 3e4;
 
+    // Eq. (10b) of motion_prior.hpp: the VIO's translation scale, learnt from what the
+    // registration makes of it. A VIO's scale is off by a few per cent (monocular depth, a
+    // stereo baseline's calibration; the simulator's per-run s ~ N(0, 1.2 %)). ICP removes most
+    // of it from each scan, but where the view fixes the motion along the path weakly (a tunnel)
+    // it stops short and keeps a share: the 700 m cave's fusion odometry kept 0.27 % of the
+    // VIO's 1.7-2.2 %, 0.07 % of 0.35-0.41 % and 0.13 % of 0.8-1.0 % (seeds 1-3), and in an
+    // out-and-back tunnel no loop can see that. Each registered VIO scan moves the correction c
+    // by the share of its predicted step that ICP added or removed along the step, weighted by
+    // the step's length over vio_scale_window_m (the correction's memory, metres of travel; 0:
+    // off, c = 1); steps shorter than vio_scale_min_step_m teach nothing, and c stays within
+    // 1 +- vio_scale_max_error. At 50 m the 700 m cave's odometry came out -0.03 / -0.07 /
+    // -0.07 % long instead of +0.28 / -0.08 / -0.13 % (seeds 1-3), and Fusion PGO's ATE over
+    // five scenes and seeds 1-3 fell 0.107 -> 0.082 m (mean). Off by default: cave700_s3's mesh
+    // got worse (0.088 -> 0.109 m) and pier_s3 took two false loops (docs/benchmarks.md,
+    // "Session 27").
+    double vio_scale_window_m = 0.0;
+    double vio_scale_min_step_m = 0.02;
+    double vio_scale_max_error = 0.1;
+
     // Whether a run of this kind turns its unaided scans with the gyro (the two keys above).
     bool UsesGyro() const { return kind == PriorKind::kVio ? gyro_in_vio_gaps : gyro_without_vio; }
 };

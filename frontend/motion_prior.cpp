@@ -21,6 +21,29 @@ Eigen::Isometry3d ConstantVelocityPrediction(const Eigen::Isometry3d& T_world_so
     return T_world_sonar_nm1 * increment;
 }
 
+VioScaleCorrection::VioScaleCorrection(const MotionPriorConfig& config)
+    : window_m_(config.vio_scale_window_m),
+      min_step_m_(config.vio_scale_min_step_m),
+      max_error_(config.vio_scale_max_error) {}
+
+Eigen::Isometry3d VioScaleCorrection::Apply(Eigen::Isometry3d increment) const {
+    increment.translation() *= scale_;  // Eq. (10b)
+    return increment;
+}
+
+void VioScaleCorrection::Learn(const Eigen::Vector3d& predicted_m,
+                               const Eigen::Vector3d& registered_m) {
+    constexpr double kMaxShare = 0.2;
+    if (!enabled() || !predicted_m.allFinite() || !registered_m.allFinite()) return;
+    const double step_m = predicted_m.norm();
+    if (!(step_m >= min_step_m_)) return;
+    const double added =
+        std::clamp(registered_m.dot(predicted_m) / (step_m * step_m) - 1.0, -kMaxShare, kMaxShare);
+    const double gain = std::min(1.0, step_m / window_m_);
+    scale_ = std::clamp(scale_ * (1.0 + added * gain), 1.0 - max_error_,
+                        1.0 + max_error_);  // Eq. (10c)
+}
+
 VioPrior::VioPrior(Trajectory T_odom_camera, const Eigen::Isometry3d& T_sonar_camera,
                    const MotionPriorConfig& config)
     : T_odom_camera_(std::move(T_odom_camera)), T_sonar_camera_(T_sonar_camera), config_(config) {}

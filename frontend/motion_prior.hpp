@@ -17,6 +17,18 @@
 // Where the VIO has a gap between t_{n-1} and t_n, or the increment is faster than the
 // vehicle can move (a re-initialisation jump), the VIO gives nothing and the caller falls
 // back to Eq. (8).
+// The VIO's scale: its translations are (1 + s) times the truth, s a few per cent and slow to
+// change. The increment's translation is scaled by a learnt correction c,
+//   t_init = c t_VIO,                                                                     (10b)
+// (the lever arm between camera and sonar is scaled with it: at 0.11 m and ~1 deg a scan that is
+// under 2 mm of a step, times |c - 1|). After each registered scan with |t_init| >= min_step,
+// with t_reg the registered increment's translation and r = t_reg . t_init / |t_init|^2 - 1
+// what ICP added along the step (clamped to +-0.2: a bad registration teaches little),
+//   c <- c (1 + r |t_init| / window),   c within 1 +- max_error.                          (10c)
+// Where the view fixes the motion along the path, r averages to c_true / c - 1 and c follows;
+// where it does not, ICP stops near the guess, r is ~0 and c holds. Its fixed point is the
+// scale at which ICP stops correcting the VIO on average, so the share ICP leaves undone (a
+// tunnel's) does not bias it; it only slows it.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -31,6 +43,26 @@ namespace sonarmap::frontend {
 Eigen::Isometry3d ConstantVelocityPrediction(const Eigen::Isometry3d& T_world_sonar_nm2,
                                              const Eigen::Isometry3d& T_world_sonar_nm1,
                                              double tilt_rate_damping = 0.0);
+
+// Eq. (10b, 10c): the correction c of the VIO's translations.
+class VioScaleCorrection {
+  public:
+    explicit VioScaleCorrection(const MotionPriorConfig& config);
+
+    bool enabled() const { return window_m_ > 0.0; }
+    double scale() const { return scale_; }
+    // Eq. (10b): `increment` with its translation times c.
+    Eigen::Isometry3d Apply(Eigen::Isometry3d increment) const;
+    // Eq. (10c) from the translations of the predicted (already scaled) and the registered
+    // increments, both T_sonar(n-1)_sonar(n). Non-finite input teaches nothing.
+    void Learn(const Eigen::Vector3d& predicted_m, const Eigen::Vector3d& registered_m);
+
+  private:
+    double window_m_;
+    double min_step_m_;
+    double max_error_;
+    double scale_ = 1.0;
+};
 
 class VioPrior {
   public:

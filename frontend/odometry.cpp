@@ -45,7 +45,8 @@ Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
            config.registration.point_to_plane),
       threshold_(config.threshold, config.preprocess.range_max_m),
       keyframe_selector_(config.keyframes),
-      leveler_(config.depth.leveling) {}
+      leveler_(config.depth.leveling),
+      vio_scale_(config.prior) {}
 
 std::optional<Eigen::Matrix3d> Odometry::GyroFor(const ScanAiding& aiding) const {
     if (aiding.vio_increment || !config_.prior.UsesGyro()) return std::nullopt;
@@ -71,14 +72,13 @@ Eigen::Isometry3d Odometry::Predict(const std::optional<Eigen::Isometry3d>& vio_
 }
 
 Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aiding) {
-    const std::optional<Eigen::Isometry3d>& vio_increment = aiding.vio_increment;
     const std::optional<double>& z_world_depth_m = aiding.z_world_depth_m;
     if (!std::isfinite(scan.stamp_s) || (scans_ > 0 && !(scan.stamp_s > last_stamp_s_))) {
         return InvalidArgument("scan " + std::to_string(scan.index) + ": stamp " +
                                std::to_string(scan.stamp_s) + " is not after the previous " +
                                std::to_string(last_stamp_s_));
     }
-    if (vio_increment && !IsValidPose(*vio_increment)) {
+    if (aiding.vio_increment && !IsValidPose(*aiding.vio_increment)) {
         return InvalidArgument("scan " + std::to_string(scan.index) +
                                ": the VIO increment is not a finite rigid motion");
     }
@@ -91,7 +91,10 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         return InvalidArgument("scan " + std::to_string(scan.index) +
                                ": the gravity direction is not a finite unit vector");
     }
+    std::optional<Eigen::Isometry3d> vio_increment = aiding.vio_increment;
+    if (vio_increment) *vio_increment = vio_scale_.Apply(*vio_increment);  // Eq. (10b)
     OdometryStep step;
+    step.vio_scale = vio_scale_.scale();
     const auto preprocess_start = std::chrono::steady_clock::now();
     const std::vector<Eigen::Vector3d> points =
         Preprocess(scan, sensor_, directions_, config_.preprocess);
@@ -153,6 +156,11 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
             step.T_world_sonar = reg.T_world_sonar;
             step.registered = true;
             threshold_.UpdateModelDeviation(T_pred.inverse() * reg.T_world_sonar);
+            if (from_vio) {  // Eq. (10c)
+                const Eigen::Isometry3d T_previous_inverse = poses_.back().inverse();
+                vio_scale_.Learn((T_previous_inverse * T_pred).translation(),
+                                 (T_previous_inverse * reg.T_world_sonar).translation());
+            }
         }
     }
     const bool first = poses_.empty();

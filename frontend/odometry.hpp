@@ -15,6 +15,7 @@
 #include "frontend/adaptive_threshold.hpp"
 #include "frontend/config.hpp"
 #include "frontend/keyframes.hpp"
+#include "frontend/motion_prior.hpp"
 #include "frontend/voxel_hash_map.hpp"
 
 namespace sonarmap::frontend {
@@ -34,6 +35,7 @@ struct OdometryStep {
     int correspondences = 0;
     double threshold_m = 0.0;   // sigma of the adaptive threshold used for this scan
     double preprocess_s = 0.0;  // wall time of Preprocess() for this scan (steady clock)
+    double vio_scale = 1.0;     // Eq. (10b)'s correction applied to this scan's VIO increment
 };
 
 // What the other sensors say about scan n, each optional.
@@ -64,6 +66,8 @@ class Odometry {
     const VoxelHashMap& local_map() const { return map_; }
     double ThresholdM() const { return threshold_.ThresholdM(); }
     size_t ScanCount() const { return scans_; }
+    // Eq. (10b)'s correction of the VIO's translations, as learnt so far (1: off or unlearnt).
+    double VioScale() const { return vio_scale_.scale(); }
 
   private:
     Eigen::Isometry3d Predict(const std::optional<Eigen::Isometry3d>& vio_increment,
@@ -80,7 +84,8 @@ class Odometry {
     VoxelHashMap map_;
     AdaptiveThreshold threshold_;
     KeyframeSelector keyframe_selector_;
-    DepthLeveler leveler_;  // Eq. (3c), sonar-only with depth
+    DepthLeveler leveler_;          // Eq. (3c), sonar-only with depth
+    VioScaleCorrection vio_scale_;  // Eq. (10b, 10c)
     std::vector<Keyframe> keyframes_;
     std::vector<Eigen::Isometry3d> poses_;  // the last two, T_world_sonar
     double last_stamp_s_ = 0.0;

@@ -82,6 +82,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
     j["mean_icp_iterations"] = s.mean_iterations;
     j["mean_points_per_scan"] = s.mean_points;
     j["final_threshold_m"] = s.final_threshold_m;
+    j["final_vio_scale"] = s.final_vio_scale;
     j["odometry_s"] = s.odometry_s;
     j["wall_s"] = s.wall_s;
     j["scans_per_s"] = s.scans_per_s;

@@ -232,6 +232,8 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     EXPECT_EQ(report["odometry"]["vio_fallbacks"].get<size_t>(), summary.odometry.fallbacks);
     EXPECT_EQ(report["odometry"]["gyro_scans"].get<size_t>(), summary.odometry.gyro_scans);
     EXPECT_EQ(report["odometry"]["depth_levelings"].get<size_t>(), 0u);
+    EXPECT_DOUBLE_EQ(report["odometry"]["final_vio_scale"].get<double>(),
+                     summary.odometry.final_vio_scale);
     EXPECT_DOUBLE_EQ(report["timings_s"]["loop_search"].get<double>(), summary.search_s());
     // The run's graph and loop closure settings, as a graph config would set them.
     EXPECT_EQ(report["config"]["graph"], GraphConfigJson(pipeline->config().graph));

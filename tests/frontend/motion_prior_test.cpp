@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
 
 #include "sim/navigation_sim.hpp"
 
@@ -120,6 +122,69 @@ TEST(MotionPriorTest, GapsAndJumpsGiveNoIncrement) {
     const VioPrior jumped(jumping, T_sonar_camera, MotionPriorConfig{});
     EXPECT_FALSE(jumped.Increment(0.9, 1.1).has_value());
     EXPECT_TRUE(jumped.Increment(0.5, 0.7).has_value());
+}
+
+// Eq. (10b, 10c): a VIO whose translations are 4 % long, and an ICP that goes only 30 % of the
+// way from the guess to the truth along the step (a tunnel), with 5 mm of noise a scan. The
+// correction still settles at the VIO's true scale, because it stops moving only where ICP
+// stops correcting the guess.
+TEST(VioScaleCorrectionTest, LearnsTheVioScaleWhereIcpStopsShortOfIt) {
+    MotionPriorConfig config;
+    config.vio_scale_window_m = 20.0;
+    VioScaleCorrection correction(config);
+    ASSERT_TRUE(correction.enabled());
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 0.005);
+    const double vio_scale = 1.04;
+    for (int k = 0; k < 3000; ++k) {  // 300 m at 0.1 m a scan, turning slowly
+        const double heading = 0.002 * k;
+        const Eigen::Vector3d truth =
+            0.1 * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0.1 * std::sin(0.01 * k));
+        Eigen::Isometry3d vio = Eigen::Isometry3d::Identity();
+        vio.translation() = vio_scale * truth;
+        const Eigen::Vector3d predicted = correction.Apply(vio).translation();
+        const Eigen::Vector3d registered =
+            predicted + 0.3 * (truth - predicted) + Eigen::Vector3d(noise(rng), noise(rng), 0.0);
+        correction.Learn(predicted, registered);
+    }
+    EXPECT_NEAR(correction.scale() * vio_scale, 1.0, 2e-3) << "c = " << correction.scale();
+
+    // An ICP that keeps every guess teaches nothing: c stays where it was.
+    const double learnt = correction.scale();
+    const Eigen::Vector3d step(0.1, 0.0, 0.0);
+    for (int k = 0; k < 1000; ++k) correction.Learn(step, step);
+    EXPECT_DOUBLE_EQ(correction.scale(), learnt);
+}
+
+TEST(VioScaleCorrectionTest, IgnoresShortStepsAndBadInputAndStaysWithinItsBounds) {
+    MotionPriorConfig config;
+    VioScaleCorrection off(config);  // vio_scale_window_m 0: off
+    EXPECT_FALSE(off.enabled());
+    off.Learn(Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d(0.2, 0.0, 0.0));
+    EXPECT_DOUBLE_EQ(off.scale(), 1.0);
+    Eigen::Isometry3d increment = Eigen::Isometry3d::Identity();
+    increment.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
+    EXPECT_TRUE(off.Apply(increment).isApprox(increment));
+
+    config.vio_scale_window_m = 10.0;
+    VioScaleCorrection on(config);
+    on.Learn(Eigen::Vector3d(0.01, 0.0, 0.0), Eigen::Vector3d(0.02, 0.0, 0.0));  // < 2 cm
+    EXPECT_DOUBLE_EQ(on.scale(), 1.0);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    on.Learn(Eigen::Vector3d(nan, 0.0, 0.0), Eigen::Vector3d(0.1, 0.0, 0.0));
+    on.Learn(Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d(0.1, nan, 0.0));
+    EXPECT_DOUBLE_EQ(on.scale(), 1.0);
+    // One step's lesson is at most 20 % of it, times step / window.
+    on.Learn(Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d(1.0, 0.0, 0.0));
+    EXPECT_NEAR(on.scale(), 1.0 + 0.2 * 0.01, 1e-12);
+    // Registrations that halve every step drive c to its bound, not past it.
+    for (int k = 0; k < 10000; ++k) {
+        on.Learn(Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d(0.05, 0.0, 0.0));
+    }
+    EXPECT_DOUBLE_EQ(on.scale(), 1.0 - config.vio_scale_max_error);
+    EXPECT_TRUE(std::isfinite(on.Apply(increment).translation().norm()));
+    EXPECT_NEAR(on.Apply(increment).translation().norm(),
+                (1.0 - config.vio_scale_max_error) * increment.translation().norm(), 1e-12);
 }
 
 }  // namespace

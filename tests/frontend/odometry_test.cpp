@@ -219,6 +219,81 @@ TEST_F(OdometryRunTest, VioStartupScansFollowTheVioUnregistered) {
     EXPECT_NE(why.find("prior.vio_startup_scans"), std::string::npos) << why;
 }
 
+// Eq. (10b, 10c) on the cave run: a VIO whose translations are 5 % long (the true increments,
+// their translations stretched). The registration removes most of that from each scan, but not
+// all of it. The learnt correction approaches 1 / 1.05, and once it has (the run's second half,
+// ~11 m) the odometry's chord over that half is nearer the truth's length than without it.
+TEST_F(OdometryRunTest, TheVioScaleIsLearntFromTheRegistration) {
+    const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+    const Result<Trajectory> truth = dataset->LoadGroundTruth();
+    ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+    const double vio_scale = 1.05;
+    const size_t n = dataset->ScanCount(), half = n / 2;
+    // The learnt scale, and the error in % of the second half's chord, of a run with this window.
+    auto run = [&](double window_m, double* scale, double* chord_error_percent) {
+        OdometryConfig config;
+        config.prior.kind = PriorKind::kVio;
+        config.prior.vio_scale_window_m = window_m;
+        Odometry odometry(config, dataset->info().sensor);
+        std::optional<Eigen::Isometry3d> previous_truth;
+        Eigen::Vector3d estimate_half = Eigen::Vector3d::Zero(),
+                        truth_half = Eigen::Vector3d::Zero();
+        for (size_t i = 0; i < n; ++i) {
+            const Result<Scan> scan = dataset->LoadScan(i);
+            ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+            const std::optional<Eigen::Isometry3d> pose = truth->Interpolate(scan->stamp_s, 0.1);
+            ASSERT_TRUE(pose.has_value()) << i;
+            ScanAiding aiding;
+            if (previous_truth) {
+                Eigen::Isometry3d increment = previous_truth->inverse() * *pose;
+                increment.translation() *= vio_scale;
+                aiding.vio_increment = increment;
+            }
+            previous_truth = pose;
+            const Result<OdometryStep> step = odometry.Register(*scan, aiding);
+            ASSERT_TRUE(step.ok()) << step.status().ToString();
+            if (i == half) {
+                estimate_half = step->T_world_sonar.translation();
+                truth_half = pose->translation();
+            } else if (i + 1 == n) {
+                const double true_m = (pose->translation() - truth_half).norm();
+                ASSERT_GT(true_m, 8.0);
+                *chord_error_percent =
+                    100.0 *
+                    ((step->T_world_sonar.translation() - estimate_half).norm() / true_m - 1.0);
+            }
+        }
+        *scale = odometry.VioScale();
+    };
+    double off_scale = 0.0, off_error = 0.0, on_scale = 0.0, on_error = 0.0;
+    run(0.0, &off_scale, &off_error);
+    run(10.0, &on_scale, &on_error);
+    EXPECT_DOUBLE_EQ(off_scale, 1.0);
+    EXPECT_NEAR(on_scale * vio_scale, 1.0, 0.01) << on_scale;
+    // Measured here: the second half's chord 0.62 % long without, -0.01 % with (c = 0.958).
+    EXPECT_GT(off_error, 0.3);  // the share of the 5 % that ICP keeps
+    EXPECT_LT(std::abs(on_error), 0.5 * off_error);
+
+    // The keys' bad values are refused by name.
+    const auto refused = [](const OdometryConfig& config, const std::string& key) {
+        std::string why;
+        EXPECT_FALSE(config.IsValid(&why)) << key;
+        EXPECT_NE(why.find(key), std::string::npos) << why;
+    };
+    OdometryConfig bad;
+    bad.prior.vio_scale_window_m = -1.0;
+    refused(bad, "prior.vio_scale_window_m");
+    bad = OdometryConfig{};
+    bad.prior.vio_scale_min_step_m = 0.0;
+    refused(bad, "prior.vio_scale_min_step_m");
+    bad = OdometryConfig{};
+    bad.prior.vio_scale_max_error = 0.5;
+    refused(bad, "prior.vio_scale_max_error");
+    bad.prior.vio_scale_max_error = std::numeric_limits<double>::quiet_NaN();
+    refused(bad, "prior.vio_scale_max_error");
+}
+
 // The gyro through a VIO gap: the simulated dataset's gyro.csv, integrated by the engine's
 // SensorAiding, gives the rotation of the gap's scans (prior.gyro_in_vio_gaps), Eq. (8) the
 // translation. Without the sonar the pose is the prediction itself, so the test sees it alone:
