@@ -191,8 +191,8 @@ struct MotionPriorConfig {
     // 1 +- vio_scale_max_error. At 50 m the 700 m cave's odometry came out -0.03 / -0.07 /
     // -0.07 % long instead of +0.28 / -0.08 / -0.13 % (seeds 1-3), and Fusion PGO's ATE over
     // five scenes and seeds 1-3 fell 0.107 -> 0.082 m (mean). Off by default: cave700_s3's mesh
-    // got worse (0.088 -> 0.109 m) and pier_s3 took two false loops (docs/benchmarks.md,
-    // "Session 27").
+    // got worse (0.088 -> 0.109 m), so did the pier's on 5 of seeds 1-6, and pier_s3 took two
+    // false loops (docs/benchmarks.md, "Session 27"). The bench's `vio_scale` ablation runs it.
     double vio_scale_window_m = 0.0;
     double vio_scale_min_step_m = 0.02;
     double vio_scale_max_error = 0.1;

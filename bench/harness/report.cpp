@@ -295,7 +295,9 @@ void AblationTable(const json& results, const std::map<std::string, const json*>
         "validation both off (as `integrate --no-multipath-filter`); "
         "`no_raycast_validation` = `raycast_validation` off, gating kept; `depth_on` = "
         "`PipelineConfig::depth` on (the default pipeline runs without depth, so this "
-        "ablation adds it rather than removes it). Every ablation the issue names exists as "
+        "ablation adds it rather than removes it); `vio_scale` = "
+        "`prior.vio_scale_window_m` 50 m, the VIO's scale learnt from the registration (off "
+        "by default, so this ablation also adds it). Every ablation the issue names exists as "
         "a switch; none is listed as not available.\n\n";
 }
 

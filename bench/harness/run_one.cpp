@@ -82,6 +82,7 @@ engine::PipelineConfig PipelineConfigFor(const RunSpec& spec) {
     c.loops = spec.mode == Mode::kSonarPgo || spec.mode == Mode::kFusionPgo;
     c.volume = ModeMaps(spec.mode);
     c.depth = spec.depth;
+    c.odometry.prior.vio_scale_window_m = spec.vio_scale_window_m;
     c.volume_config.voxel_size_m = spec.voxel_m;
     c.volume_config.use_cones = spec.use_cones;
     c.volume_config.volumetric_multipath = spec.occupancy_gating;

@@ -22,8 +22,8 @@ RunSpec PipelineRun(const DatasetSpec& d, Mode mode, Group group) {
     return r;
 }
 
-// Ablations of Fusion PGO: each switch of the volume that exists, and depth (off by default,
-// so its ablation turns it on).
+// Ablations of Fusion PGO: each switch of the volume that exists, and depth and the VIO's
+// learnt scale (off by default, so their ablations turn them on).
 void AddAblations(const DatasetSpec& d, std::vector<RunSpec>* runs) {
     RunSpec base = PipelineRun(d, Mode::kFusionPgo, Group::kAblation);
     RunSpec r = base;
@@ -37,6 +37,9 @@ void AddAblations(const DatasetSpec& d, std::vector<RunSpec>* runs) {
     runs->push_back(r);
     r = base;
     r.variant = "depth_on", r.depth = true;
+    runs->push_back(r);
+    r = base;
+    r.variant = "vio_scale", r.vio_scale_window_m = 50.0;
     runs->push_back(r);
     for (RunSpec& each : *runs) {
         if (each.group == Group::kAblation && each.id == base.id) each.id += "/" + each.variant;
@@ -241,6 +244,7 @@ nlohmann::json RunSpecJson(const RunSpec& r) {
             {"occupancy_gating", r.occupancy_gating},
             {"raycast_validation", r.raycast_validation},
             {"depth", r.depth},
+            {"vio_scale_window_m", r.vio_scale_window_m},
             {"peer", r.peer},
             {"max_scans", r.max_scans}};
 }
@@ -263,6 +267,8 @@ bool RunSpecFromJson(const nlohmann::json& j, RunSpec* r) {
         r->occupancy_gating = j.at("occupancy_gating").get<bool>();
         r->raycast_validation = j.at("raycast_validation").get<bool>();
         r->depth = j.at("depth").get<bool>();
+        // Results written before the key existed ran without the correction.
+        r->vio_scale_window_m = j.value("vio_scale_window_m", 0.0);
         r->peer = j.at("peer").get<std::string>();
         r->max_scans = j.at("max_scans").get<size_t>();
         return true;

@@ -52,12 +52,14 @@ struct RunSpec {
     // Pipeline runs.
     Mode mode = Mode::kFusionPgo;
     std::string variant = "default";  // default | no_cones | no_multipath_filter |
-                                      // no_raycast_validation | depth_on | voxel_<m>
+                                      // no_raycast_validation | depth_on | vio_scale |
+                                      // voxel_<m>
     double voxel_m = 0.10;
     bool use_cones = true;
     bool occupancy_gating = true;
     bool raycast_validation = true;
     bool depth = false;
+    double vio_scale_window_m = 0.0;  // prior.vio_scale_window_m (0: off, the default)
     // Peer runs (group kPeers): the peer's name; empty for pipeline runs.
     std::string peer;
     size_t max_scans = 0;  // peers: the first n scans (0: all)

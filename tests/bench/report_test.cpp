@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/harness/suite.hpp"
+
 namespace sonarmap::bench {
 namespace {
 
@@ -156,6 +158,36 @@ TEST(ReportTest, OneErrorPlotPerSceneFromItsFirstSeed) {
                                                "error_container_s1.png"};
     EXPECT_EQ(errors, expected);
     std::filesystem::remove_all(dir);
+}
+
+// The ablation with the VIO's learnt scale: in both suites, its window in the run's spec.json
+// and back, and a spec written before the key existed reads as a run without it.
+TEST(SuiteTest, TheVioScaleAblationKeepsItsWindowThroughTheSpecFile) {
+    for (const char* name : {"quick", "full"}) {
+        Suite suite;
+        ASSERT_TRUE(MakeSuite(name, &suite));
+        int found = 0;
+        for (const RunSpec& r : suite.runs) {
+            if (r.variant != "vio_scale") {
+                EXPECT_EQ(r.vio_scale_window_m, 0.0) << r.id;
+                continue;
+            }
+            ++found;
+            EXPECT_EQ(r.group, Group::kAblation) << r.id;
+            EXPECT_EQ(r.mode, Mode::kFusionPgo) << r.id;
+            EXPECT_EQ(r.vio_scale_window_m, 50.0) << r.id;
+            EXPECT_EQ(r.id, r.dataset_key + "/fusion_pgo/vio_scale");
+            json j = RunSpecJson(r);
+            RunSpec back;
+            ASSERT_TRUE(RunSpecFromJson(j, &back)) << j.dump();
+            EXPECT_EQ(back.vio_scale_window_m, 50.0);
+            EXPECT_EQ(back.id, r.id);
+            j.erase("vio_scale_window_m");
+            ASSERT_TRUE(RunSpecFromJson(j, &back)) << j.dump();
+            EXPECT_EQ(back.vio_scale_window_m, 0.0);
+        }
+        EXPECT_EQ(found, std::string(name) == "quick" ? 1 : 2) << name;  // full: two datasets
+    }
 }
 
 }  // namespace
