@@ -1,6 +1,7 @@
 // The benchmark report from a hand-made results.json (bench/harness/report.hpp): the false-loop
 // cells, the table over seeds, the choice of length-scaling points, each with known figures, and
-// which error plots are drawn.
+// which error plots are drawn. Also a suite run's spec through spec.json
+// (bench/harness/suite.hpp).
 #include "bench/harness/report.hpp"
 
 #include <gtest/gtest.h>
