@@ -251,8 +251,11 @@ TEST_F(OdometryRunTest, TheVioScaleIsLearntFromTheRegistration) {
                 aiding.vio_increment = increment;
             }
             previous_truth = pose;
+            const double scale_before = odometry.VioScale();
             const Result<OdometryStep> step = odometry.Register(*scan, aiding);
             ASSERT_TRUE(step.ok()) << step.status().ToString();
+            // The step reports the correction its prediction used, learnt from earlier scans.
+            ASSERT_DOUBLE_EQ(step->vio_scale, scale_before) << i;
             if (i == half) {
                 estimate_half = step->T_world_sonar.translation();
                 truth_half = pose->translation();
