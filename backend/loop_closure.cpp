@@ -35,7 +35,8 @@ Eigen::Matrix<double, 6, 6> LoopInformation(const Eigen::Matrix<double, 6, 6>& h
     A.bottomRightCorner<3, 3>() = T_target_query.rotation().transpose();
     const Matrix6d A_inverse = A.inverse();
     const double sigma = std::max(rms_m, 0.01);
-    const double share = effective_points / std::max(1, correspondences);
+    // Fewer correspondences than effective_points count as what they are.
+    const double share = std::min(1.0, effective_points / std::max(1, correspondences));
     Matrix6d omega = A_inverse.transpose() * (hessian / (sigma * sigma)) * A_inverse * share;
     omega = 0.5 * (omega + omega.transpose());
     // Ridge: as if also known to 10 m and 30 deg.
@@ -228,8 +229,7 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
             aligned_view_cos.assign(aligned.size(), 0.0);
             for (size_t i = 0; i < aligned.size(); ++i) {
                 Eigen::Vector3d& normal = aligned_normals[i];
-                double mean_view_cos = 0.0;
-                if (!own.SurfaceAt(aligned[i], &normal, &mean_view_cos)) continue;
+                if (!own.SurfaceAt(aligned[i], &normal)) continue;
                 aligned_view_cos[i] = normal.dot((aligned_from[i] - aligned[i]).normalized());
             }
             surfaces.source_normals = &aligned_normals;

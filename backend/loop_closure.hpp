@@ -182,10 +182,10 @@ struct LoopCandidate {
 // The verification's Hessian H (left perturbation dx = (rho, phi) of T = T_target_query in
 // the target frame) as information of the pose graph's error e = [e_p; e_q]: to first order
 // e_p = rho - [p]_x phi and e_q = R^T phi, so e = A dx with A = [[I, -[p]_x], [0, R^T]] and
-//   Omega = A^-T (H / sigma^2) A^-1 (effective_points / N)
+//   Omega = A^-T (H / sigma^2) A^-1 min(1, effective_points / N)
 // with sigma the point-to-plane RMS (at least 1 cm) and N the correspondences: neighbouring
 // sonar points are far from independent, so the evidence is counted as effective_points
-// independent ones. A small ridge keeps Omega positive definite.
+// independent ones (or N, when fewer). A small ridge keeps Omega positive definite.
 Eigen::Matrix<double, 6, 6> LoopInformation(const Eigen::Matrix<double, 6, 6>& hessian,
                                             const Eigen::Isometry3d& T_target_query, double rms_m,
                                             int correspondences, double effective_points);
@@ -237,8 +237,8 @@ class LoopCloser {
 
   private:
     // The query's side of the match with a query window (QueryWindow() > 0): all the points
-    // of its keyframes in q's frame; `viewpoints` gets the position, in q's frame, of the
-    // keyframe that saw each.
+    // of its keyframes in q's frame; `viewpoints` (optional, may be null) gets the position, in
+    // q's frame, of the keyframe that saw each.
     std::vector<Eigen::Vector3d> QuerySubmap(const std::vector<frontend::Keyframe>& keyframes,
                                              const std::vector<Eigen::Isometry3d>& T_world_keyframe,
                                              int query,

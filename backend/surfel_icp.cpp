@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -77,6 +78,7 @@ SurfelMap::SurfelMap(const std::vector<Eigen::Vector3d>& points,
                      const std::vector<Eigen::Vector3d>& viewpoints, double voxel_m,
                      double sample_m, int min_points)
     : voxel_m_(voxel_m), oriented_(viewpoints.size() == points.size()) {
+    assert(oriented_ && "SurfelMap: one viewpoint a point");
     Build(points, oriented_ ? &viewpoints : nullptr, sample_m, min_points);
 }
 
@@ -158,7 +160,7 @@ bool SurfelMap::SurfaceAt(const Eigen::Vector3d& p, Eigen::Vector3d* normal,
     if (found < 0) return false;
     const Surfel& s = surfels_[static_cast<size_t>(found)];
     *normal = s.normal;
-    *view_cos = s.view_cos;
+    if (view_cos != nullptr) *view_cos = s.view_cos;
     return true;
 }
 

@@ -31,9 +31,11 @@ class SurfelMap {
     // `sample_m` cell; voxels with fewer than `min_points` points, or not planar, hold none.
     SurfelMap(const std::vector<Eigen::Vector3d>& points, double voxel_m, double sample_m = 0.05,
               int min_points = 6);
-    // The same with the sensor position that saw each point (one per point): every normal is
-    // then oriented towards the side its points were seen from (oriented()), and each surfel
-    // knows how squarely it was seen (the mean cosine of its points' incidence).
+    // The same with the sensor position that saw each point: every normal is then oriented
+    // towards the side its points were seen from (oriented()), and each surfel knows how
+    // squarely it was seen (the mean cosine of its points' incidence). One viewpoint a point
+    // is the caller's duty (asserted); a release build given another count builds the
+    // unoriented map, and oriented() says so.
     SurfelMap(const std::vector<Eigen::Vector3d>& points,
               const std::vector<Eigen::Vector3d>& viewpoints, double voxel_m,
               double sample_m = 0.05, int min_points = 6);
@@ -52,9 +54,10 @@ class SurfelMap {
 
     size_t size() const { return surfels_.size(); }
     bool oriented() const { return oriented_; }
-    // The surfel of p's own voxel: its normal and the mean cosine of its points' incidence (1
-    // when not oriented); false when that voxel holds none.
-    bool SurfaceAt(const Eigen::Vector3d& p, Eigen::Vector3d* normal, double* view_cos) const;
+    // The surfel of p's own voxel: its normal and (optional) the mean cosine of its points'
+    // incidence (1 when not oriented); false when that voxel holds none.
+    bool SurfaceAt(const Eigen::Vector3d& p, Eigen::Vector3d* normal,
+                   double* view_cos = nullptr) const;
     // The most slots a lookup of a held voxel visits (1: at its hash's slot): the index's health.
     size_t LongestProbe() const;
     double voxel_m() const { return voxel_m_; }

@@ -743,6 +743,45 @@ TEST(SurfelMapTest, ATunnelAlongXSpreadsOverTheIndex) {
     EXPECT_FALSE(map.Nearest({20.0, 0.0, 0.0}, &point, &normal, &distance));  // the axis: empty
 }
 
+TEST(SurfelMapTest, OrientsNormalsTowardsWhereThePointsWereSeenFrom) {
+    // A floor patch at z = 0.1 m, seen from 3 m above (or below).
+    std::vector<Eigen::Vector3d> points, above, below;
+    for (double x = 0.0; x < 1.0; x += 0.05) {
+        for (double y = 0.0; y < 1.0; y += 0.05) {
+            points.emplace_back(x, y, 0.1);
+            above.emplace_back(0.5, 0.5, 3.1);
+            below.emplace_back(0.5, 0.5, -2.9);
+        }
+    }
+    const SurfelMap up(points, above, 0.5);
+    const SurfelMap down(points, below, 0.5);
+    const SurfelMap plain(points, 0.5);
+    EXPECT_TRUE(up.oriented());
+    EXPECT_FALSE(plain.oriented());
+    Eigen::Vector3d normal;
+    double view_cos = 0.0;
+    ASSERT_TRUE(up.SurfaceAt({0.2, 0.2, 0.1}, &normal, &view_cos));
+    EXPECT_GT(normal.z(), 0.99) << "towards the sensor above";
+    // Seen from 3 m above the patch's centre, the voxel's points lie 0-0.71 m off to the side:
+    // incidence 1.7-13.3 deg, about 8 deg on average (cos 0.990).
+    EXPECT_GT(view_cos, std::cos(13.3 * M_PI / 180.0));
+    EXPECT_LT(view_cos, std::cos(5.0 * M_PI / 180.0)) << "its points are not all seen squarely";
+    EXPECT_LE(view_cos, 1.0);
+    ASSERT_TRUE(down.SurfaceAt({0.2, 0.2, 0.1}, &normal));  // the incidence is optional
+    EXPECT_LT(normal.z(), -0.99) << "towards the sensor below";
+    ASSERT_TRUE(plain.SurfaceAt({0.2, 0.2, 0.1}, &normal, &view_cos));
+    EXPECT_EQ(view_cos, 1.0) << "unoriented: no incidence known";
+    EXPECT_FALSE(up.SurfaceAt({0.2, 0.2, 1.1}, &normal)) << "a voxel with no surfel";
+    // A viewpoint count that is not one a point is misuse: asserted, and in a release build
+    // the map says it is not oriented rather than pairing points with the wrong sensors.
+    const std::vector<Eigen::Vector3d> one(1, Eigen::Vector3d(0.5, 0.5, 3.1));
+#ifdef NDEBUG
+    EXPECT_FALSE(SurfelMap(points, one, 0.5).oriented());
+#else
+    EXPECT_DEATH(SurfelMap(points, one, 0.5), "one viewpoint a point");
+#endif
+}
+
 TEST(LoopInformationTest, FollowsTheHessianIntoThePoseGraphsErrorCoordinates) {
     // A Hessian that knows y, z and all rotations but nothing along x (a tunnel's axis).
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
@@ -756,6 +795,9 @@ TEST(LoopInformationTest, FollowsTheHessianIntoThePoseGraphsErrorCoordinates) {
     // Half the effective points, half the information.
     const auto half = LoopInformation(H, identity, 0.02, 200, 100.0);
     EXPECT_NEAR(half(1, 1) - 0.01, 0.5 * (omega(1, 1) - 0.01), 1e-6);
+    // Fewer correspondences than effective points are not inflated to effective_points.
+    const auto few = LoopInformation(H, identity, 0.02, 25, 100.0);
+    EXPECT_NEAR(few(1, 1), omega(1, 1), 1e-6) << "25 pairs count as 25, not as 100";
     // Moved and turned, the blind direction moves with the pose: e_p = rho - [p]x phi, so the
     // axis (x of the target frame) stays the weakly known translation.
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
