@@ -78,6 +78,45 @@ class TiltError {
     double sigma_rad_;
 };
 
+// The VIO rotation factor of the header: r = 2 vec((R_ab Exp(-beta dt u_b))^-1 q_a^-1 q_b) / sigma.
+class VioRotationError {
+  public:
+    VioRotationError(const Eigen::Quaterniond& q_ab, double dt_s, double sigma_rad)
+        : q_ab_(q_ab), dt_s_(dt_s), sigma_rad_(sigma_rad) {}
+
+    template <typename T>
+    bool operator()(const T* q_a_ptr, const T* q_b_ptr, const T* beta, T* residual_ptr) const {
+        const Eigen::Map<const Eigen::Quaternion<T>> q_a(q_a_ptr), q_b(q_b_ptr);
+        const Eigen::Matrix<T, 3, 1> up_b =
+            q_b.conjugate() * Eigen::Matrix<T, 3, 1>(T(0), T(0), T(1));
+        const T angle = -beta[0] * T(dt_s_);
+        const Eigen::Quaternion<T> drift(Eigen::AngleAxis<T>(angle, up_b));
+        const Eigen::Quaternion<T> measured = q_ab_.template cast<T>() * drift;
+        const Eigen::Quaternion<T> delta = measured.conjugate() * (q_a.conjugate() * q_b);
+        Eigen::Map<Eigen::Matrix<T, 3, 1>> residual(residual_ptr);
+        residual = T(2.0) * delta.vec() / T(sigma_rad_);
+        return true;
+    }
+
+  private:
+    Eigen::Quaterniond q_ab_;
+    double dt_s_, sigma_rad_;
+};
+
+// r = beta / sigma: the prior on the VIO's heading drift rate.
+class YawRateBiasPrior {
+  public:
+    explicit YawRateBiasPrior(double sigma) : sigma_(sigma) {}
+    template <typename T>
+    bool operator()(const T* beta, T* residual) const {
+        residual[0] = beta[0] / T(sigma_);
+        return true;
+    }
+
+  private:
+    double sigma_;
+};
+
 struct Node {
     std::array<double, 3> p;
     std::array<double, 4> q;  // Eigen order: x, y, z, w
@@ -99,6 +138,12 @@ struct TiltFactor {
     int id;
     Eigen::Vector3d up;
     double sigma_rad;
+};
+
+struct VioRotationFactor {
+    int a, b;
+    Eigen::Quaterniond q_ab;
+    double dt_s, sigma_rad;
 };
 
 Status CheckInformation(const Matrix6d& information, Matrix6d* sqrt_information) {
@@ -130,6 +175,9 @@ struct PoseGraph::Impl {
     std::vector<Edge> loops;
     std::vector<DepthFactor> depth;
     std::vector<TiltFactor> tilt;
+    std::vector<VioRotationFactor> vio_rotation;
+    double yaw_rate_bias_sigma = 0.0;  // rad/s; 0: beta held at 0
+    double yaw_rate_bias = 0.0;        // beta, rad/s
 
     bool Valid(int id) const { return id >= 0 && id < static_cast<int>(nodes.size()); }
     Status AddEdge(int a, int b, const Eigen::Isometry3d& T_a_b, const Matrix6d& information,
@@ -203,6 +251,35 @@ Status PoseGraph::AddTiltFactor(int id, const Eigen::Vector3d& up_in_node, doubl
     impl_->tilt.push_back({id, up_in_node.normalized(), sigma_rad});
     return Status::Ok();
 }
+
+Status PoseGraph::AddVioRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b, double dt_s,
+                                       double sigma_rad) {
+    if (!impl_->Valid(a) || !impl_->Valid(b) || a == b) {
+        return InvalidArgument("VIO rotation factor " + std::to_string(a) + " -> " +
+                               std::to_string(b) + " needs two different existing nodes");
+    }
+    if (!R_a_b.allFinite() || !(std::abs(R_a_b.determinant() - 1.0) < 1e-3) ||
+        !(R_a_b * R_a_b.transpose()).isIdentity(1e-3)) {
+        return InvalidArgument("VIO rotation factor needs a finite rotation matrix");
+    }
+    if (!(dt_s >= 0.0) || !std::isfinite(dt_s) || !(sigma_rad > 0.0) || !std::isfinite(sigma_rad)) {
+        return InvalidArgument(
+            "VIO rotation factor needs a finite time span >= 0 and a positive sigma");
+    }
+    impl_->vio_rotation.push_back({a, b, Eigen::Quaterniond(R_a_b).normalized(), dt_s, sigma_rad});
+    return Status::Ok();
+}
+
+Status PoseGraph::SetYawRateBiasPrior(double sigma_rad_s) {
+    if (!(sigma_rad_s >= 0.0) || !std::isfinite(sigma_rad_s)) {
+        return InvalidArgument("yaw rate bias prior sigma must be finite and not negative");
+    }
+    impl_->yaw_rate_bias_sigma = sigma_rad_s;
+    if (sigma_rad_s == 0.0) impl_->yaw_rate_bias = 0.0;
+    return Status::Ok();
+}
+
+double PoseGraph::YawRateBias() const { return impl_->yaw_rate_bias; }
 
 size_t PoseGraph::LoopEdgeCount() const { return impl_->loops.size(); }
 
@@ -296,6 +373,22 @@ Result<PoseGraphSummary> PoseGraph::Optimize(const PoseGraphOptions& options) {
             problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TiltError, 3, 4>(
                                          new TiltError(factor.up, factor.sigma_rad)),
                                      nullptr, impl_->nodes[factor.id].q.data());
+        }
+        double* beta = &impl_->yaw_rate_bias;
+        for (const VioRotationFactor& factor : impl_->vio_rotation) {
+            problem.AddResidualBlock(
+                new ceres::AutoDiffCostFunction<VioRotationError, 3, 4, 4, 1>(
+                    new VioRotationError(factor.q_ab, factor.dt_s, factor.sigma_rad)),
+                nullptr, impl_->nodes[factor.a].q.data(), impl_->nodes[factor.b].q.data(), beta);
+        }
+        if (problem.HasParameterBlock(beta)) {
+            if (impl_->yaw_rate_bias_sigma > 0.0) {
+                problem.AddResidualBlock(new ceres::AutoDiffCostFunction<YawRateBiasPrior, 1, 1>(
+                                             new YawRateBiasPrior(impl_->yaw_rate_bias_sigma)),
+                                         nullptr, beta);
+            } else {
+                problem.SetParameterBlockConstant(beta);
+            }
         }
         for (Node& node : impl_->nodes) {
             if (problem.HasParameterBlock(node.q.data())) {

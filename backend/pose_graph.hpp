@@ -11,6 +11,14 @@
 // Depth factor on node i:  r = (z_i - z_measured) / sigma_z.
 // Tilt factor on node i:   r = (R_i^T e_z - u_measured) / sigma   (3 residuals; u a unit
 // vector: the world's up in the node's frame, from gravity; yaw about e_z leaves it unchanged)
+// VIO rotation factor a -> b (the VIO's rotation R_ab over dt seconds, its heading drifting at a
+// yaw rate beta about the world's vertical that the graph estimates, one for the whole graph):
+// a VIO whose heading psi drifts, R_vio,k = Rz(psi_k) R_k, measures
+//   R_a^T Rz(psi_b - psi_a) R_b = R_ab Exp((psi_b - psi_a) u_b),   u_b = R_b^T e_z,
+// so with psi_b - psi_a = beta dt + noise
+//   e = 2 vec((R_ab,vio Exp(-beta dt u_b))^-1 (q_a^-1 q_b)),   r = e / sigma      (3 residuals)
+// and beta has the prior r_beta = beta / sigma_beta (SetYawRateBiasPrior; without one beta
+// stays 0). The yaw rate is in rad/s; the sign follows the world's z (up).
 // Quaternions are stored Eigen-style (x, y, z, w) on Ceres' EigenQuaternionManifold.
 #pragma once
 
@@ -69,6 +77,13 @@ class PoseGraph {
     // The world's up measured in node `id`'s frame (unit length; normalised here), standard
     // deviation sigma_rad of its direction (roll and pitch from gravity).
     [[nodiscard]] Status AddTiltFactor(int id, const Eigen::Vector3d& up_in_node, double sigma_rad);
+    // The VIO's rotation R_a_b measured over dt_s seconds, standard deviation sigma_rad (header).
+    [[nodiscard]] Status AddVioRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b,
+                                              double dt_s, double sigma_rad);
+    // Estimate the VIO factors' heading drift rate beta with this prior sigma (rad/s; 0: beta
+    // held at 0, the default). YawRateBias() is the estimate after Optimize.
+    [[nodiscard]] Status SetYawRateBiasPrior(double sigma_rad_s);
+    double YawRateBias() const;
     size_t LoopEdgeCount() const;  // added so far, taken out or not (the ids are 0, 1, ...)
 
     // Loop edge `loop_index` at the current poses: E = T_ab^-1 (T_world_a^-1 T_world_b), the

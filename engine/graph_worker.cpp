@@ -16,6 +16,7 @@ GraphCounts CountsOf(const LoopGraph& graph) {
     counts.loops_accepted = graph.accepted();
     counts.loops_pruned = graph.pruned();
     counts.optimizations = graph.optimizations();
+    counts.vio_yaw_rate_bias_rad_s = graph.YawRateBias();
     counts.search_verify_s = graph.search_verify_s();
     counts.verify_s = graph.verify_s();
     counts.optimize_s = graph.optimize_s();

@@ -1,6 +1,7 @@
 #include "engine/loop_graph.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -32,6 +33,14 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
             "negative)";
     } else if (!(loop_sigma_m > 0.0) || !(loop_sigma_deg > 0.0) || !(depth_sigma_m > 0.0)) {
         problem = "pose graph: loop and depth sigmas must be positive";
+    } else if (!(vio_rotation_sigma_deg >= 0.0) || !std::isfinite(vio_rotation_sigma_deg) ||
+               !(vio_rotation_sigma_deg_per_sqrt_s >= 0.0) ||
+               !std::isfinite(vio_rotation_sigma_deg_per_sqrt_s) ||
+               !(vio_yaw_rate_bias_sigma_deg_per_min >= 0.0) ||
+               !std::isfinite(vio_yaw_rate_bias_sigma_deg_per_min)) {
+        problem =
+            "pose graph: vio_rotation_sigma_deg, vio_rotation_sigma_deg_per_sqrt_s and "
+            "vio_yaw_rate_bias_sigma_deg_per_min must be finite and not negative (0: off)";
     } else if (!(tilt_sigma_deg >= 0.0) || !std::isfinite(tilt_sigma_deg)) {
         problem = "pose graph: tilt_sigma_deg must be finite and not negative";
     } else if (!(prune_residual_deg >= 0.0) || !std::isfinite(prune_residual_deg) ||
@@ -48,7 +57,13 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
 
 struct LoopGraph::Impl {
     explicit Impl(const LoopGraphConfig& c)
-        : config(c), closer(c.loops), deferred_keyframes(c.loops.QueryWindow()) {}
+        : config(c), closer(c.loops), deferred_keyframes(c.loops.QueryWindow()) {
+        // Valid (IsValid checked it): finite and not negative.
+        const Status bias =
+            graph.SetYawRateBiasPrior(c.vio_yaw_rate_bias_sigma_deg_per_min * kDegToRad / 60.0);
+        assert(bias.ok());
+        (void)bias;
+    }
 
     Status Solve() {
         const auto start = std::chrono::steady_clock::now();
@@ -169,13 +184,19 @@ Result<KeyframeUpdate> LoopGraph::AddKeyframe(const std::vector<frontend::Keyfra
         s.estimate.push_back(s.estimate.back() * T_rel);
         const LoopGraphConfig& c = s.config;
         const double u = std::max(0, keyframe.unaided_scans);
+        const double sigma_m =
+            c.odometry_sigma_m + c.odometry_sigma_per_m * d + c.odometry_sigma_m_per_unaided * u;
+        const double sigma_deg = c.odometry_sigma_deg + c.odometry_sigma_deg_per_m * d +
+                                 c.odometry_sigma_deg_per_unaided * u;
         SONARMAP_RETURN_IF_ERROR(s.graph.AddOdometryEdge(
-            id - 1, id, T_rel,
-            backend::InformationFromSigmas(c.odometry_sigma_m + c.odometry_sigma_per_m * d +
-                                               c.odometry_sigma_m_per_unaided * u,
-                                           (c.odometry_sigma_deg + c.odometry_sigma_deg_per_m * d +
-                                            c.odometry_sigma_deg_per_unaided * u) *
-                                               kDegToRad)));
+            id - 1, id, T_rel, backend::InformationFromSigmas(sigma_m, sigma_deg * kDegToRad)));
+        if (c.vio_rotation_sigma_deg > 0.0 && keyframe.vio_rotation_from_previous) {
+            const double dt_s = std::max(0.0, keyframe.stamp_s - keyframes[q - 1].stamp_s);
+            SONARMAP_RETURN_IF_ERROR(s.graph.AddVioRotationFactor(
+                id - 1, id, *keyframe.vio_rotation_from_previous, dt_s,
+                (c.vio_rotation_sigma_deg + c.vio_rotation_sigma_deg_per_sqrt_s * std::sqrt(dt_s)) *
+                    kDegToRad));
+        }
     }
     if (s.config.depth_factors && z_world_depth_m) {
         SONARMAP_RETURN_IF_ERROR(
@@ -216,6 +237,7 @@ Status LoopGraph::Optimize() {
 }
 
 size_t LoopGraph::KeyframeCount() const { return impl_->estimate.size(); }
+double LoopGraph::YawRateBias() const { return impl_->graph.YawRateBias(); }
 const std::vector<Eigen::Isometry3d>& LoopGraph::T_world_keyframe() const {
     return impl_->estimate;
 }

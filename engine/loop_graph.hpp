@@ -55,6 +55,18 @@ struct LoopGraphConfig {
     // scan) helped the container, not the cavern or the pier (docs/benchmarks.md, "Session 10").
     double odometry_sigma_m_per_unaided = 0.0;
     double odometry_sigma_deg_per_unaided = 0.0;
+    // VIO rotation factors (backend/pose_graph.hpp): a keyframe that carries the VIO's rotation
+    // from the previous one (frontend::Keyframe::vio_rotation_from_previous: no VIO gap between
+    // them) adds it beside the odometry edge, sigma vio_rotation_sigma_deg +
+    // vio_rotation_sigma_deg_per_sqrt_s sqrt(dt) (0: none), with the VIO's heading drift rate
+    // estimated under a prior of vio_yaw_rate_bias_sigma_deg_per_min (0: not estimated). The
+    // registration pulls the fusion odometry's heading off the VIO's where its local map is
+    // young (container_s2: 1.5 deg in its first 30 s, the VIO 0.2), and a loop to those
+    // keyframes inherits the bend; the VIO drifts too, but steadily (docs/benchmarks.md,
+    // "Session 28").
+    double vio_rotation_sigma_deg = 0.0;
+    double vio_rotation_sigma_deg_per_sqrt_s = 0.0;
+    double vio_yaw_rate_bias_sigma_deg_per_min = 0.0;
     // Loop edges weighted by the verification's ICP Hessian (backend::LoopInformation), or
     // by the fixed sigmas below.
     bool loop_information_from_icp = true;
@@ -130,6 +142,9 @@ class LoopGraph {
     size_t KeyframeCount() const;
     // T_world_keyframe, optimised as far as the graph has got.
     const std::vector<Eigen::Isometry3d>& T_world_keyframe() const;
+    // The VIO's heading drift rate as estimated (rad/s about the world's z; 0 when not
+    // estimated: vio_yaw_rate_bias_sigma_deg_per_min 0).
+    double YawRateBias() const;
     // Every candidate tried, in order.
     const std::vector<backend::LoopCandidate>& candidates() const;
     int accepted() const;  // in the graph now: accepted, less those pruned since

@@ -129,6 +129,7 @@ struct Pipeline::Impl {
         out->loops_accepted = counts.loops_accepted;
         out->loops_pruned = counts.loops_pruned;
         out->optimizations = counts.optimizations;
+        out->vio_yaw_rate_bias_rad_s = counts.vio_yaw_rate_bias_rad_s;
         out->search_verify_s = counts.search_verify_s;
         out->verify_s = counts.verify_s;
         out->optimize_s = counts.optimize_s;

@@ -83,6 +83,8 @@ struct PipelineSummary {
     int loops_accepted = 0;  // in the graph at the end
     int loops_pruned = 0;    // accepted, then taken out again (engine/loop_graph.hpp)
     int optimizations = 0;
+    // The VIO's heading drift rate the graph estimated (LoopGraph::YawRateBias; 0 when not).
+    double vio_yaw_rate_bias_rad_s = 0.0;
     size_t integrated_scans = 0;
     size_t strided_out_scans = 0;  // not fused: PipelineConfig::volume_scan_stride
     size_t volume_rebuilds = 0;

@@ -99,6 +99,8 @@ inline constexpr int kOfflineVolumeScanStride = 3;
 //           odometry_sigma_deg_per_m: 0.1, odometry_sigma_m_per_unaided: 0,
 //           odometry_sigma_deg_per_unaided: 0, loop_information_from_icp: true,
 //           loop_sigma_m: 0.05, loop_sigma_deg: 3.0, depth_sigma_m: 0.03,
+//           vio_rotation_sigma_deg: 0, vio_rotation_sigma_deg_per_sqrt_s: 0,
+//           vio_yaw_rate_bias_sigma_deg_per_min: 0,
 //           tilt_sigma_deg: 0.02, loop_closure: {...}}
 //     loop_closure holds backend::LoopClosureConfig's fields by their names (defaults and
 //     meaning there), e.g. {search_radius_m: 8, min_keyframe_gap: 30, min_time_gap_s: 60,

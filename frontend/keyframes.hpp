@@ -22,6 +22,11 @@ struct Keyframe {
     // was skipped. The pose graph can loosen the odometry edge that spans them
     // (engine::LoopGraphConfig::odometry_sigma_*_per_unaided, off by default).
     int unaided_scans = 0;
+    // The VIO's rotation from the previous keyframe to this one, R_previous_this (sonar frame),
+    // chained from its per-scan increments; none for the first keyframe and when a scan since
+    // the previous one had no VIO increment. The pose graph can add it as a factor
+    // (engine::LoopGraphConfig::vio_rotation_sigma_deg, off by default).
+    std::optional<Eigen::Matrix3d> vio_rotation_from_previous;
 };
 
 class KeyframeSelector {

@@ -183,6 +183,13 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         }
     }
     if (step.fallback || step.skipped) ++unaided_since_keyframe_;
+    if (vio_rotation_since_keyframe_) {
+        if (step.used_vio) {
+            *vio_rotation_since_keyframe_ = *vio_rotation_since_keyframe_ * vio_increment->linear();
+        } else {
+            vio_rotation_since_keyframe_.reset();
+        }
+    }
 
     if (config_.use_sonar && enough_points) {
         std::vector<Eigen::Vector3d> map_points =
@@ -200,6 +207,8 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
         for (const Eigen::Vector3d& p : points) keyframe.points_sonar.push_back(p.cast<float>());
         keyframe.unaided_scans = unaided_since_keyframe_;
         unaided_since_keyframe_ = 0;
+        keyframe.vio_rotation_from_previous = vio_rotation_since_keyframe_;
+        vio_rotation_since_keyframe_ = Eigen::Matrix3d::Identity();
         keyframes_.push_back(std::move(keyframe));
         step.keyframe = true;
     }

@@ -91,6 +91,8 @@ class Odometry {
     double last_stamp_s_ = 0.0;
     size_t scans_ = 0;
     int unaided_since_keyframe_ = 0;  // Keyframe::unaided_scans of the next keyframe
+    // Keyframe::vio_rotation_from_previous of the next keyframe, while every scan had the VIO.
+    std::optional<Eigen::Matrix3d> vio_rotation_since_keyframe_;
 };
 
 }  // namespace sonarmap::frontend

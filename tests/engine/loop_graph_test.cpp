@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/config_json.hpp"
+#include "engine/graph_worker.hpp"
 #include "engine/odometry_run.hpp"
 #include "engine/pipeline_config.hpp"
 #include "engine/trajectory_metrics.hpp"
@@ -288,6 +289,100 @@ TEST(LoopGraphTiltTest, GravityAlignedKeyframesKeepTheirTilt) {
     EXPECT_EQ(LargestTiltDeg(0.02, true, 3), free_tilt);   // keyframes after VIO gaps: none
 }
 
+// Ten keyframes 1 m and 2 s apart. The odometry turns `odometry_turn_deg` an edge, the VIO
+// `vio_turn_deg` (keyframe 5's edge spans a VIO gap: no VIO rotation). Returns each edge's turn
+// about z after the optimisation, deg, and checks that the odometry's translation is kept.
+std::vector<double> EdgeTurnsDeg(const LoopGraphConfig& base, double odometry_turn_deg,
+                                 double vio_turn_deg, double* yaw_rate_bias_deg_s = nullptr) {
+    LoopGraphConfig config = base;
+    config.loops_enabled = false;
+    Result<LoopGraph> graph = LoopGraph::Create(config);
+    EXPECT_TRUE(graph.ok()) << graph.status().ToString();
+    const auto turn = [](double deg) {
+        return Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    };
+    std::vector<frontend::Keyframe> keyframes;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int k = 0; k < 10; ++k) {
+        frontend::Keyframe keyframe;
+        keyframe.scan_index = 10 * k;
+        keyframe.stamp_s = 2.0 * k;
+        if (k > 0) {
+            T = T * Eigen::Translation3d(1.0, 0.0, 0.0);
+            T.linear() = T.linear() * turn(odometry_turn_deg);
+            if (k != 5) keyframe.vio_rotation_from_previous = turn(vio_turn_deg);
+        }
+        keyframe.T_world_sonar = T;
+        keyframes.push_back(keyframe);
+        EXPECT_TRUE(graph->AddKeyframe(keyframes, std::nullopt).ok());
+    }
+    EXPECT_TRUE(graph->Optimize().ok());
+    if (yaw_rate_bias_deg_s != nullptr) {
+        *yaw_rate_bias_deg_s = graph->YawRateBias() * 180.0 / M_PI;
+    }
+    // What the pipeline's summary and report.json take it from.
+    EXPECT_EQ(CountsOf(*graph).vio_yaw_rate_bias_rad_s, graph->YawRateBias());
+    std::vector<double> turns;
+    const auto& poses = graph->T_world_keyframe();
+    for (size_t k = 1; k < poses.size(); ++k) {
+        const Eigen::Isometry3d T_rel = poses[k - 1].inverse() * poses[k];
+        const Eigen::AngleAxisd rotation(T_rel.linear());
+        turns.push_back(rotation.angle() * rotation.axis().z() * 180.0 / M_PI);
+        EXPECT_NEAR(T_rel.translation().x(), 1.0, 1e-3) << "the odometry's translation, edge " << k;
+        EXPECT_NEAR(T_rel.translation().y(), 0.0, 1e-3) << "edge " << k;
+    }
+    return turns;
+}
+
+// VIO rotation factors beside the odometry edges (LoopGraphConfig::vio_rotation_sigma_deg).
+TEST(LoopGraphVioRotationTest, TheVioRotationIsWeighedAgainstTheOdometry) {
+    LoopGraphConfig off;
+    for (const double t : EdgeTurnsDeg(off, 0.0, 1.0)) EXPECT_NEAR(t, 0.0, 1e-6) << "off";
+    // 0.05 deg against the odometry's 0.2 + 0.1 deg/m: 1 / 0.05^2 over 1 / 0.05^2 + 1 / 0.3^2.
+    LoopGraphConfig on;
+    on.vio_rotation_sigma_deg = 0.05;
+    const double share = 400.0 / (400.0 + 1.0 / (0.3 * 0.3));
+    const std::vector<double> turns = EdgeTurnsDeg(on, 0.0, 1.0);
+    ASSERT_EQ(turns.size(), 9u);
+    for (size_t e = 0; e < turns.size(); ++e) {
+        const int keyframe = static_cast<int>(e) + 1;
+        EXPECT_NEAR(turns[e], keyframe == 5 ? 0.0 : share, 2e-3) << "keyframe " << keyframe;
+    }
+    // Bad values are refused by name.
+    for (const double bad : {-0.1, std::numeric_limits<double>::quiet_NaN()}) {
+        for (double LoopGraphConfig::*key :
+             {&LoopGraphConfig::vio_rotation_sigma_deg,
+              &LoopGraphConfig::vio_rotation_sigma_deg_per_sqrt_s,
+              &LoopGraphConfig::vio_yaw_rate_bias_sigma_deg_per_min}) {
+            LoopGraphConfig config;
+            config.*key = bad;
+            std::string why;
+            EXPECT_FALSE(config.IsValid(&why));
+            EXPECT_NE(why.find("vio_rotation_sigma_deg"), std::string::npos) << why;
+        }
+    }
+}
+
+// The VIO turns 0.5 deg more than the odometry on every 2 s edge: a steady heading drift of
+// 0.25 deg/s. Estimated (vio_yaw_rate_bias_sigma_deg_per_min), the drift is taken out and the
+// edges keep the odometry's turn; held at 0, the VIO's wins.
+TEST(LoopGraphVioRotationTest, ASteadyVioHeadingDriftIsEstimatedAndTakenOut) {
+    LoopGraphConfig fixed;
+    fixed.vio_rotation_sigma_deg = 0.05;
+    double bias_deg_s = 1.0;
+    const std::vector<double> held = EdgeTurnsDeg(fixed, 1.0, 1.5, &bias_deg_s);
+    for (size_t e = 0; e < held.size(); ++e) {
+        if (e + 1 == 5) continue;  // keyframe 5's edge: the odometry's alone
+        EXPECT_GT(held[e], 1.45) << "no drift term: the VIO's turn, keyframe " << e + 1;
+    }
+    EXPECT_EQ(bias_deg_s, 0.0);
+    LoopGraphConfig estimated = fixed;
+    estimated.vio_yaw_rate_bias_sigma_deg_per_min = 60.0;  // 1 deg/s: hardly a pull
+    const std::vector<double> turns = EdgeTurnsDeg(estimated, 1.0, 1.5, &bias_deg_s);
+    EXPECT_NEAR(bias_deg_s, 0.25, 0.01);
+    for (const double t : turns) EXPECT_NEAR(t, 1.0, 0.01) << "the drift is taken out";
+}
+
 // A folder of config files for one test, removed at its end.
 class ConfigFiles {
   public:
@@ -418,7 +513,7 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
     for (const auto& [key, value] : defaults["loop_closure"].items()) {
         keys.emplace_back("loop_closure", key);
     }
-    EXPECT_EQ(keys.size(), 15u + 34u) << "every graph and loop closure setting is reported";
+    EXPECT_EQ(keys.size(), 18u + 34u) << "every graph and loop closure setting is reported";
     for (const auto& [section, key] : keys) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];

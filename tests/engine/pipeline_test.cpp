@@ -234,6 +234,10 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     EXPECT_EQ(report["odometry"]["depth_levelings"].get<size_t>(), 0u);
     EXPECT_DOUBLE_EQ(report["odometry"]["final_vio_scale"].get<double>(),
                      summary.odometry.final_vio_scale);
+    // The VIO's heading drift rate: not estimated by default (graph.vio_rotation_sigma_deg 0).
+    EXPECT_EQ(summary.vio_yaw_rate_bias_rad_s, 0.0);
+    EXPECT_DOUBLE_EQ(report["vio_yaw_rate_bias_deg_per_min"].get<double>(),
+                     summary.vio_yaw_rate_bias_rad_s * 180.0 / M_PI * 60.0);
     EXPECT_DOUBLE_EQ(report["timings_s"]["loop_search"].get<double>(), summary.search_s());
     // The run's graph and loop closure settings, as a graph config would set them.
     EXPECT_EQ(report["config"]["graph"], GraphConfigJson(pipeline->config().graph));

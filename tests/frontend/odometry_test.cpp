@@ -519,6 +519,57 @@ TEST(OdometryTest, KeyframesCountTheUnaidedScansBehindThem) {
     EXPECT_EQ(counted + since, total);
 }
 
+// Each keyframe carries the VIO's rotation from the previous one, chained from the scans'
+// increments (here each turns 2 deg about z and 1 deg about x), and none when a scan between
+// them had no increment (scan 7: a gap) or for the first keyframe.
+TEST(OdometryTest, KeyframesCarryTheVioRotationFromThePreviousOne) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    OdometryConfig config;
+    config.prior.kind = PriorKind::kVio;
+    config.use_sonar = false;
+    config.keyframes.interval_s = 0.5;
+    config.keyframes.rotation_deg = 90.0;  // by time only
+    Odometry odometry(config, sensor);
+    Eigen::Isometry3d increment = Eigen::Isometry3d::Identity();
+    increment.translation() = Eigen::Vector3d(0.1, 0.0, 0.0);
+    increment.linear() = (Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
+                          Eigen::AngleAxisd(1.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()))
+                             .toRotationMatrix();
+    std::vector<int> keyframe_scans;
+    for (int i = 0; i < 16; ++i) {
+        Scan scan;
+        scan.index = i;
+        scan.stamp_s = 0.2 * (i + 1);
+        scan.range = RangeImage(sensor.width, sensor.height);
+        ScanAiding aiding;
+        if (i != 7) aiding.vio_increment = increment;
+        const Result<OdometryStep> step = odometry.Register(scan, aiding);
+        ASSERT_TRUE(step.ok()) << step.status().ToString();
+        if (step->keyframe) keyframe_scans.push_back(i);
+    }
+    const auto& keyframes = odometry.keyframes();
+    ASSERT_EQ(keyframes.size(), keyframe_scans.size());
+    ASSERT_GT(keyframes.size(), 4u);
+    EXPECT_FALSE(keyframes[0].vio_rotation_from_previous.has_value());
+    int with = 0, without = 0;
+    for (size_t k = 1; k < keyframes.size(); ++k) {
+        const int from = keyframe_scans[k - 1], to = keyframe_scans[k];
+        if (from < 7 && 7 <= to) {
+            EXPECT_FALSE(keyframes[k].vio_rotation_from_previous.has_value()) << "keyframe " << k;
+            ++without;
+            continue;
+        }
+        ASSERT_TRUE(keyframes[k].vio_rotation_from_previous.has_value()) << "keyframe " << k;
+        Eigen::Matrix3d expected = Eigen::Matrix3d::Identity();
+        for (int i = from + 1; i <= to; ++i) expected = expected * increment.linear();
+        EXPECT_TRUE(keyframes[k].vio_rotation_from_previous->isApprox(expected, 1e-9))
+            << "keyframe " << k << ": scans " << from + 1 << ".." << to;
+        ++with;
+    }
+    EXPECT_EQ(without, 1);
+    EXPECT_GT(with, 2);
+}
+
 // A re-levelling moves the whole world (Eq. 3c): the last keyframe's pose moves with it, so a
 // sonar that has not moved in the new frame is not a new keyframe.
 TEST(KeyframeSelectorTest, FollowsTheWorldWhenItIsMoved) {
