@@ -477,6 +477,15 @@ TEST(OdometryTest, EmptyAndNanScansAreSkippedWithFinitePoses) {
     EXPECT_FALSE(odometry.Register(late).ok());
 }
 
+// Scan i of a 5 Hz run (stamp 0.2 (i + 1) s) with no return at all.
+Scan EmptyScanAt5Hz(const SensorModel& sensor, int i) {
+    Scan scan;
+    scan.index = i;
+    scan.stamp_s = 0.2 * (i + 1);
+    scan.range = RangeImage(sensor.width, sensor.height);
+    return scan;
+}
+
 // Each keyframe counts the scans since the previous one that no aid measured: here the VIO
 // prior is selected, every odd scan has no increment (a tracking gap: constant velocity), and
 // keyframes come every 0.6 s.
@@ -490,10 +499,7 @@ TEST(OdometryTest, KeyframesCountTheUnaidedScansBehindThem) {
     std::vector<int> expected;  // fallbacks since the previous keyframe, at each keyframe
     int since = 0, total = 0;
     for (int i = 0; i < 12; ++i) {
-        Scan scan;
-        scan.index = i;
-        scan.stamp_s = 0.2 * (i + 1);
-        scan.range = RangeImage(sensor.width, sensor.height);
+        const Scan scan = EmptyScanAt5Hz(sensor, i);
         ScanAiding aiding;
         if (i % 2 == 0) aiding.vio_increment = Eigen::Isometry3d(Eigen::Translation3d(0.1, 0, 0));
         const Result<OdometryStep> step = odometry.Register(scan, aiding);
@@ -537,10 +543,7 @@ TEST(OdometryTest, KeyframesCarryTheVioRotationFromThePreviousOne) {
                              .toRotationMatrix();
     std::vector<int> keyframe_scans;
     for (int i = 0; i < 16; ++i) {
-        Scan scan;
-        scan.index = i;
-        scan.stamp_s = 0.2 * (i + 1);
-        scan.range = RangeImage(sensor.width, sensor.height);
+        const Scan scan = EmptyScanAt5Hz(sensor, i);
         ScanAiding aiding;
         if (i != 7) aiding.vio_increment = increment;
         const Result<OdometryStep> step = odometry.Register(scan, aiding);
