@@ -185,7 +185,11 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
     if (step.fallback || step.skipped) ++unaided_since_keyframe_;
     if (vio_rotation_since_keyframe_) {
         if (step.used_vio) {
-            *vio_rotation_since_keyframe_ = *vio_rotation_since_keyframe_ * vio_increment->linear();
+            // Re-normalised so that a long chain stays a rotation (core IsValidRotation).
+            *vio_rotation_since_keyframe_ =
+                Eigen::Quaterniond(*vio_rotation_since_keyframe_ * vio_increment->linear())
+                    .normalized()
+                    .toRotationMatrix();
         } else {
             vio_rotation_since_keyframe_.reset();
         }

@@ -258,6 +258,18 @@ TEST(PoseGraphTest, BadEdgesAreErrors) {
     EXPECT_FALSE(graph.AddTiltFactor(0, Eigen::Vector3d::Zero(), 0.1).ok());
     EXPECT_FALSE(graph.AddTiltFactor(0, Eigen::Vector3d::UnitZ(), 0.0).ok());
     EXPECT_FALSE(graph.AddTiltFactor(7, Eigen::Vector3d::UnitZ(), 0.1).ok());
+    const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+    EXPECT_TRUE(graph.AddVioRotationFactor(0, 1, I, 2.0, 0.01).ok());
+    EXPECT_FALSE(graph.AddVioRotationFactor(0, 1, 1.01 * I, 2.0, 0.01).ok()) << "not a rotation";
+    Eigen::Matrix3d nan_rotation = I;
+    nan_rotation(0, 0) = std::nan("");
+    EXPECT_FALSE(graph.AddVioRotationFactor(0, 1, nan_rotation, 2.0, 0.01).ok());
+    EXPECT_FALSE(graph.AddVioRotationFactor(0, 1, I, -1.0, 0.01).ok()) << "negative span";
+    EXPECT_FALSE(graph.AddVioRotationFactor(0, 1, I, 2.0, 0.0).ok()) << "no sigma";
+    EXPECT_FALSE(graph.AddVioRotationFactor(1, 1, I, 2.0, 0.01).ok()) << "one node";
+    EXPECT_FALSE(graph.AddVioRotationFactor(0, 9, I, 2.0, 0.01).ok()) << "a missing node";
+    EXPECT_FALSE(graph.SetYawRateBiasPrior(-1.0).ok());
+    EXPECT_FALSE(graph.SetYawRateBiasPrior(std::nan("")).ok());
     EXPECT_EQ(graph.LoopEdgeCount(), 0u);
 }
 
