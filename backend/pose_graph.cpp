@@ -15,6 +15,7 @@ namespace {
 
 using internal::DepthError;
 using internal::RelativePoseError;
+using internal::RotationError;
 using internal::TiltError;
 using internal::VioRotationError;
 using internal::YawRateBiasPrior;
@@ -39,6 +40,12 @@ struct DepthFactor {
 struct TiltFactor {
     int id;
     Eigen::Vector3d up;
+    double sigma_rad;
+};
+
+struct RotationFactor {
+    int a, b;
+    Eigen::Quaterniond q_ab;
     double sigma_rad;
 };
 
@@ -77,6 +84,7 @@ struct PoseGraph::Impl {
     std::vector<Edge> loops;
     std::vector<DepthFactor> depth;
     std::vector<TiltFactor> tilt;
+    std::vector<RotationFactor> rotation;
     std::vector<VioRotationFactor> vio_rotation;
     double yaw_rate_bias_sigma = 0.0;  // rad/s; 0: beta held at 0
     double yaw_rate_bias = 0.0;        // beta, rad/s
@@ -151,6 +159,21 @@ Status PoseGraph::AddTiltFactor(int id, const Eigen::Vector3d& up_in_node, doubl
         return InvalidArgument("tilt factor needs a finite unit up vector and a positive sigma");
     }
     impl_->tilt.push_back({id, up_in_node.normalized(), sigma_rad});
+    return Status::Ok();
+}
+
+Status PoseGraph::AddRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b, double sigma_rad) {
+    if (!impl_->Valid(a) || !impl_->Valid(b) || a == b) {
+        return InvalidArgument("rotation factor " + std::to_string(a) + " -> " + std::to_string(b) +
+                               " needs two different existing nodes");
+    }
+    if (!IsValidRotation(R_a_b)) {
+        return InvalidArgument("rotation factor needs a finite rotation matrix");
+    }
+    if (!(sigma_rad > 0.0) || !std::isfinite(sigma_rad)) {
+        return InvalidArgument("rotation factor needs a positive finite sigma");
+    }
+    impl_->rotation.push_back({a, b, Eigen::Quaterniond(R_a_b).normalized(), sigma_rad});
     return Status::Ok();
 }
 
@@ -274,6 +297,12 @@ Result<PoseGraphSummary> PoseGraph::Optimize(const PoseGraphOptions& options) {
             problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TiltError, 3, 4>(
                                          new TiltError(factor.up, factor.sigma_rad)),
                                      nullptr, impl_->nodes[factor.id].q.data());
+        }
+        for (const RotationFactor& factor : impl_->rotation) {
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RotationError, 3, 4, 4>(
+                                         new RotationError(factor.q_ab, factor.sigma_rad)),
+                                     nullptr, impl_->nodes[factor.a].q.data(),
+                                     impl_->nodes[factor.b].q.data());
         }
         double* beta = &impl_->yaw_rate_bias;
         for (const VioRotationFactor& factor : impl_->vio_rotation) {

@@ -11,6 +11,8 @@
 // Depth factor on node i:  r = (z_i - z_measured) / sigma_z.
 // Tilt factor on node i:   r = (R_i^T e_z - u_measured) / sigma   (3 residuals; u a unit
 // vector: the world's up in the node's frame, from gravity; yaw about e_z leaves it unchanged)
+// Rotation factor a -> b (a relative rotation R_ab alone, e.g. the odometry's over a span of
+// keyframes):  r = 2 vec(q_ab^-1 (q_a^-1 q_b)) / sigma   (3 residuals)
 // VIO rotation factor a -> b (the VIO's rotation R_ab over dt seconds, its heading drifting at a
 // yaw rate beta about the world's vertical that the graph estimates, one for the whole graph):
 // a VIO whose heading psi drifts, R_vio,k = Rz(psi_k) R_k, measures
@@ -77,6 +79,9 @@ class PoseGraph {
     // The world's up measured in node `id`'s frame (unit length; normalised here), standard
     // deviation sigma_rad of its direction (roll and pitch from gravity).
     [[nodiscard]] Status AddTiltFactor(int id, const Eigen::Vector3d& up_in_node, double sigma_rad);
+    // The rotation R_a_b alone measured, standard deviation sigma_rad (header).
+    [[nodiscard]] Status AddRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b,
+                                           double sigma_rad);
     // The VIO's rotation R_a_b measured over dt_s seconds, standard deviation sigma_rad (header).
     [[nodiscard]] Status AddVioRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b,
                                               double dt_s, double sigma_rad);

@@ -79,6 +79,27 @@ class TiltError {
     double sigma_rad_;
 };
 
+// The rotation factor of the header: r = 2 vec(q_ab^-1 q_a^-1 q_b) / sigma.
+class RotationError {
+  public:
+    RotationError(const Eigen::Quaterniond& q_ab, double sigma_rad)
+        : q_ab_(q_ab), sigma_rad_(sigma_rad) {}
+
+    template <typename T>
+    bool operator()(const T* q_a_ptr, const T* q_b_ptr, T* residual_ptr) const {
+        const Eigen::Map<const Eigen::Quaternion<T>> q_a(q_a_ptr), q_b(q_b_ptr);
+        const Eigen::Quaternion<T> delta =
+            q_ab_.template cast<T>().conjugate() * (q_a.conjugate() * q_b);
+        Eigen::Map<Eigen::Matrix<T, 3, 1>> residual(residual_ptr);
+        residual = T(2.0) * delta.vec() / T(sigma_rad_);
+        return true;
+    }
+
+  private:
+    Eigen::Quaterniond q_ab_;
+    double sigma_rad_;
+};
+
 // The VIO rotation factor of the header: r = 2 vec((R_ab Exp(-beta dt u_b))^-1 q_a^-1 q_b) / sigma.
 class VioRotationError {
   public:

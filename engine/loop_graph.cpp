@@ -41,6 +41,13 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
         problem =
             "pose graph: vio_rotation_sigma_deg, vio_rotation_sigma_deg_per_sqrt_s and "
             "vio_yaw_rate_bias_sigma_deg_per_min must be finite and not negative (0: off)";
+    } else if (odometry_span_keyframes < 0 || !(odometry_span_sigma_deg >= 0.0) ||
+               !std::isfinite(odometry_span_sigma_deg)) {
+        problem =
+            "pose graph: odometry_span_keyframes must not be negative (0: off), and "
+            "odometry_span_sigma_deg finite and not negative (0: off), got " +
+            std::to_string(odometry_span_keyframes) + " and " +
+            std::to_string(odometry_span_sigma_deg);
     } else if (!(tilt_sigma_deg >= 0.0) || !std::isfinite(tilt_sigma_deg)) {
         problem = "pose graph: tilt_sigma_deg must be finite and not negative";
     } else if (!(prune_residual_deg >= 0.0) || !std::isfinite(prune_residual_deg) ||
@@ -138,6 +145,7 @@ struct LoopGraph::Impl {
     int deferred_keyframes;  // keyframe q is searched when q + this many has been added
     std::vector<Eigen::Isometry3d> estimate;  // T_world_keyframe
     std::vector<double> path_m;               // odometry path length at each keyframe
+    int vio_factors_since_span = 0;           // VIO rotation factors since the last span's end
     std::vector<backend::LoopCandidate> candidates;
     std::vector<size_t> loop_candidate;  // per loop edge id of `graph`: its entry in `candidates`
     int accepted = 0;
@@ -196,6 +204,20 @@ Result<KeyframeUpdate> LoopGraph::AddKeyframe(const std::vector<frontend::Keyfra
                 id - 1, id, *keyframe.vio_rotation_from_previous, dt_s,
                 (c.vio_rotation_sigma_deg + c.vio_rotation_sigma_deg_per_sqrt_s * std::sqrt(dt_s)) *
                     kDegToRad));
+            ++s.vio_factors_since_span;
+        }
+        // A span factor every odometry_span_keyframes keyframes, where the VIO's rotation
+        // was weighed on the span (header).
+        const int span = c.odometry_span_keyframes;
+        if (span >= 1 && id % span == 0) {
+            if (c.odometry_span_sigma_deg > 0.0 && s.vio_factors_since_span > 0) {
+                const Eigen::Matrix3d R_span =
+                    keyframes[q - span].T_world_sonar.linear().transpose() *
+                    keyframe.T_world_sonar.linear();
+                SONARMAP_RETURN_IF_ERROR(s.graph.AddRotationFactor(
+                    id - span, id, R_span, c.odometry_span_sigma_deg * kDegToRad));
+            }
+            s.vio_factors_since_span = 0;
         }
     }
     if (s.config.depth_factors && z_world_depth_m) {

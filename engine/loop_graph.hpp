@@ -67,6 +67,18 @@ struct LoopGraphConfig {
     double vio_rotation_sigma_deg = 0.0;
     double vio_rotation_sigma_deg_per_sqrt_s = 0.0;
     double vio_yaw_rate_bias_sigma_deg_per_min = 0.0;
+    // Span factors (with the VIO rotation factors only): every odometry_span_keyframes-th
+    // keyframe k also holds the odometry's rotation from keyframe k - span to k, sigma
+    // odometry_span_sigma_deg (0: none), when a VIO factor lies on that span. The odometry's
+    // heading error does not grow like a random walk over the edges, as the edges' sigmas say:
+    // the scan-to-map registration holds it to its local map, and it levels off within ~30
+    // edges (cave700_s1: 0.040 deg an edge, 0.14 deg over 30 and over 100 edges). The VIO's
+    // does (0.036 deg an edge, 0.50 over 100). The span factor gives the graph the odometry's
+    // long-run heading, so in a tunnel the VIO's random walk no longer wins over it
+    // (docs/benchmarks.md, "Session 29"). The factor is rotation only; translation keeps the
+    // edges'.
+    int odometry_span_keyframes = 0;
+    double odometry_span_sigma_deg = 0.0;
     // Loop edges weighted by the verification's ICP Hessian (backend::LoopInformation), or
     // by the fixed sigmas below.
     bool loop_information_from_icp = true;

@@ -165,6 +165,10 @@ const std::pair<const char*, double LoopGraphConfig::*> kGraphReals[] = {
     {"prune_residual_deg", &LoopGraphConfig::prune_residual_deg},
     {"prune_residual_deg_no_gravity", &LoopGraphConfig::prune_residual_deg_no_gravity},
     {"prune_residual_m", &LoopGraphConfig::prune_residual_m},
+    {"odometry_span_sigma_deg", &LoopGraphConfig::odometry_span_sigma_deg},
+};
+const std::pair<const char*, int LoopGraphConfig::*> kGraphIntegers[] = {
+    {"odometry_span_keyframes", &LoopGraphConfig::odometry_span_keyframes},
 };
 const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"search_radius_m", &LoopConfig::search_radius_m},
@@ -273,6 +277,11 @@ Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphCon
             known = true;
             ok = Scalar(entry.second, &(graph->*field)) && std::isfinite(graph->*field);
         }
+        for (const auto& [name, field] : kGraphIntegers) {
+            if (key != name) continue;
+            known = true;
+            ok = Scalar(entry.second, &(graph->*field));
+        }
         if (!known) return ParseError(where + ": unknown key 'graph." + key + "'");
         if (!ok) return ParseError(where + ": key 'graph." + key + "': bad value");
     }
@@ -284,6 +293,7 @@ Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphCon
 nlohmann::json GraphConfigJson(const LoopGraphConfig& graph) {
     nlohmann::json j;
     for (const auto& [name, field] : kGraphReals) j[name] = graph.*field;
+    for (const auto& [name, field] : kGraphIntegers) j[name] = graph.*field;
     j["loop_information_from_icp"] = graph.loop_information_from_icp;
     j["prune_online"] = graph.prune_online;
     nlohmann::json& loops = j["loop_closure"];

@@ -182,6 +182,33 @@ TEST(PoseGraphTest, DepthFactorsPullZ) {
     EXPECT_LT(std::abs(graph.NodePose(49).translation().z()), 0.1);
 }
 
+// A rotation factor over two edges is weighed against them: the edges turn 0, the factor says
+// 1 deg about z over both, so the turn is shared by inverse variance. (The nodes do not move, so
+// no translation couples in.)
+TEST(PoseGraphTest, RotationFactorIsWeighedAgainstTheEdges) {
+    for (const double sigma_deg : {0.1, 0.3}) {
+        PoseGraph graph;
+        const double edge_sigma_deg = 0.2;
+        const Matrix6d info = InformationFromSigmas(0.01, edge_sigma_deg * M_PI / 180.0);
+        const Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+        graph.AddNode(Eigen::Isometry3d::Identity());
+        graph.AddNode(step);
+        graph.AddNode(step * step);
+        ASSERT_TRUE(graph.AddOdometryEdge(0, 1, step, info).ok());
+        ASSERT_TRUE(graph.AddOdometryEdge(1, 2, step, info).ok());
+        const Eigen::Matrix3d turn =
+            Eigen::AngleAxisd(M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        ASSERT_TRUE(graph.AddRotationFactor(0, 2, turn, sigma_deg * M_PI / 180.0).ok());
+        ASSERT_TRUE(graph.Optimize({}).ok());
+        // The two edges in series: variance 2 edge_sigma^2 against sigma^2.
+        const double edges_var = 2.0 * edge_sigma_deg * edge_sigma_deg;
+        const double expected_deg = edges_var / (edges_var + sigma_deg * sigma_deg);
+        const Eigen::AngleAxisd total(graph.NodePose(2).linear());
+        EXPECT_NEAR(total.angle() * total.axis().z() * 180.0 / M_PI, expected_deg, 1e-3)
+            << "sigma " << sigma_deg;
+    }
+}
+
 // The angle between the world's up seen from a node and from the truth, degrees.
 double TiltErrorDeg(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
     const Eigen::Vector3d a = estimate.linear().transpose().col(2);
@@ -268,6 +295,13 @@ TEST(PoseGraphTest, BadEdgesAreErrors) {
     EXPECT_FALSE(graph.AddVioRotationFactor(0, 1, I, 2.0, 0.0).ok()) << "no sigma";
     EXPECT_FALSE(graph.AddVioRotationFactor(1, 1, I, 2.0, 0.01).ok()) << "one node";
     EXPECT_FALSE(graph.AddVioRotationFactor(0, 9, I, 2.0, 0.01).ok()) << "a missing node";
+    EXPECT_TRUE(graph.AddRotationFactor(0, 1, I, 0.01).ok());
+    EXPECT_FALSE(graph.AddRotationFactor(0, 1, 1.01 * I, 0.01).ok()) << "not a rotation";
+    EXPECT_FALSE(graph.AddRotationFactor(0, 1, nan_rotation, 0.01).ok());
+    EXPECT_FALSE(graph.AddRotationFactor(0, 1, I, 0.0).ok()) << "no sigma";
+    EXPECT_FALSE(graph.AddRotationFactor(0, 1, I, std::nan("")).ok()) << "NaN sigma";
+    EXPECT_FALSE(graph.AddRotationFactor(1, 1, I, 0.01).ok()) << "one node";
+    EXPECT_FALSE(graph.AddRotationFactor(0, 9, I, 0.01).ok()) << "a missing node";
     EXPECT_FALSE(graph.SetYawRateBiasPrior(-1.0).ok());
     EXPECT_FALSE(graph.SetYawRateBiasPrior(std::nan("")).ok());
     EXPECT_EQ(graph.LoopEdgeCount(), 0u);

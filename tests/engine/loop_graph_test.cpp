@@ -383,6 +383,76 @@ TEST(LoopGraphVioRotationTest, ASteadyVioHeadingDriftIsEstimatedAndTakenOut) {
     for (const double t : turns) EXPECT_NEAR(t, 1.0, 0.01) << "the drift is taken out";
 }
 
+// 121 keyframes 1 m and 3 s apart on a straight line, heading 0. The odometry's heading is off
+// by 0.1 deg, alternately up and down (bounded, as the scan-to-map registration's is); the VIO's
+// heading wanders smoothly out to 0.6 deg and back, a random walk's slow part (with_vio false:
+// the keyframes carry no VIO rotation, as in sonar mode). Returns the largest heading error
+// after the optimisation, deg, and every keyframe's heading in `headings_deg`.
+double LargestHeadingErrorDeg(const LoopGraphConfig& base, bool with_vio,
+                              std::vector<double>* headings_deg = nullptr) {
+    LoopGraphConfig config = base;
+    config.loops_enabled = false;
+    config.vio_rotation_sigma_deg = 0.05;
+    Result<LoopGraph> graph = LoopGraph::Create(config);
+    EXPECT_TRUE(graph.ok()) << graph.status().ToString();
+    const auto turn = [](double deg) {
+        return Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    };
+    const int n = 121;
+    const auto vio_heading_deg = [n](int k) { return 0.6 * std::sin(M_PI * k / (n - 1)); };
+    std::vector<frontend::Keyframe> keyframes;
+    for (int k = 0; k < n; ++k) {
+        frontend::Keyframe keyframe;
+        keyframe.scan_index = 15 * k;
+        keyframe.stamp_s = 3.0 * k;
+        keyframe.T_world_sonar = Eigen::Translation3d(k, 0.0, 0.0) *
+                                 Eigen::Isometry3d(turn(k == 0 ? 0.0 : (k % 2 ? 0.1 : -0.1)));
+        if (k > 0 && with_vio) {
+            keyframe.vio_rotation_from_previous = turn(vio_heading_deg(k) - vio_heading_deg(k - 1));
+        }
+        keyframes.push_back(keyframe);
+        EXPECT_TRUE(graph->AddKeyframe(keyframes, std::nullopt).ok());
+    }
+    EXPECT_TRUE(graph->Optimize().ok());
+    double largest = 0.0;
+    for (const Eigen::Isometry3d& T : graph->T_world_keyframe()) {
+        const Eigen::AngleAxisd rotation(T.linear());
+        const double heading = rotation.angle() * rotation.axis().z() * 180.0 / M_PI;
+        if (headings_deg != nullptr) headings_deg->push_back(heading);
+        largest = std::max(largest, std::abs(heading));
+    }
+    return largest;
+}
+
+// Span factors (LoopGraphConfig::odometry_span_keyframes): the odometry's heading over 30
+// keyframes holds the VIO's slow wander, which wins over the edges' 0.3 deg without them.
+TEST(LoopGraphSpanTest, TheOdometrysHeadingOverASpanHoldsTheViosWander) {
+    const LoopGraphConfig edges_only;
+    const double without = LargestHeadingErrorDeg(edges_only, true);
+    EXPECT_GT(without, 0.5) << "the VIO's wander wins edge by edge";
+    LoopGraphConfig spans;
+    spans.odometry_span_keyframes = 30;
+    spans.odometry_span_sigma_deg = 0.15;
+    const double with = LargestHeadingErrorDeg(spans, true);
+    EXPECT_LT(with, 0.5 * without);
+    EXPECT_LT(with, 0.2) << "near the odometry's own 0.1 deg";
+    // Without the VIO's rotation (sonar mode) there is nothing to hold: no span factor, the
+    // same graph as without them.
+    std::vector<double> plain, spanned;
+    LargestHeadingErrorDeg(edges_only, false, &plain);
+    LargestHeadingErrorDeg(spans, false, &spanned);
+    EXPECT_EQ(plain, spanned);
+    for (const auto& [span, sigma] : std::vector<std::pair<int, double>>{
+             {-1, 0.15}, {30, -0.1}, {30, std::numeric_limits<double>::quiet_NaN()}}) {
+        LoopGraphConfig config;
+        config.odometry_span_keyframes = span;
+        config.odometry_span_sigma_deg = sigma;
+        std::string why;
+        EXPECT_FALSE(config.IsValid(&why)) << span << " " << sigma;
+        EXPECT_NE(why.find("odometry_span_keyframes"), std::string::npos) << why;
+    }
+}
+
 // A folder of config files for one test, removed at its end.
 class ConfigFiles {
   public:
@@ -513,7 +583,7 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
     for (const auto& [key, value] : defaults["loop_closure"].items()) {
         keys.emplace_back("loop_closure", key);
     }
-    EXPECT_EQ(keys.size(), 18u + 34u) << "every graph and loop closure setting is reported";
+    EXPECT_EQ(keys.size(), 20u + 34u) << "every graph and loop closure setting is reported";
     for (const auto& [section, key] : keys) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
