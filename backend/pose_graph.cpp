@@ -177,6 +177,20 @@ Status PoseGraph::AddRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b, 
     return Status::Ok();
 }
 
+size_t PoseGraph::RotationFactorCount() const { return impl_->rotation.size(); }
+
+Status PoseGraph::SetRotationFactorSigma(size_t index, double sigma_rad) {
+    if (index >= impl_->rotation.size()) {
+        return InvalidArgument("rotation factor " + std::to_string(index) + " does not exist (" +
+                               std::to_string(impl_->rotation.size()) + " added)");
+    }
+    if (!(sigma_rad > 0.0) || !std::isfinite(sigma_rad)) {
+        return InvalidArgument("rotation factor needs a positive finite sigma");
+    }
+    impl_->rotation[index].sigma_rad = sigma_rad;
+    return Status::Ok();
+}
+
 Status PoseGraph::AddVioRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b, double dt_s,
                                        double sigma_rad) {
     if (!impl_->Valid(a) || !impl_->Valid(b) || a == b) {

@@ -82,6 +82,9 @@ class PoseGraph {
     // The rotation R_a_b alone measured, standard deviation sigma_rad (header).
     [[nodiscard]] Status AddRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b,
                                            double sigma_rad);
+    size_t RotationFactorCount() const;  // added so far (the indices are 0, 1, ...)
+    // A new sigma for rotation factor `index` (positive, finite), for the next Optimize.
+    [[nodiscard]] Status SetRotationFactorSigma(size_t index, double sigma_rad);
     // The VIO's rotation R_a_b measured over dt_s seconds, standard deviation sigma_rad (header).
     [[nodiscard]] Status AddVioRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b,
                                               double dt_s, double sigma_rad);

@@ -1,6 +1,7 @@
 #include "engine/loop_graph.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <chrono>
 #include <cmath>
@@ -41,13 +42,13 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
         problem =
             "pose graph: vio_rotation_sigma_deg, vio_rotation_sigma_deg_per_sqrt_s and "
             "vio_yaw_rate_bias_sigma_deg_per_min must be finite and not negative (0: off)";
-    } else if (odometry_span_keyframes < 0 || !(odometry_span_sigma_deg >= 0.0) ||
-               !std::isfinite(odometry_span_sigma_deg)) {
+    } else if (odometry_anchor_keyframes < 0 || !(odometry_anchor_sigma_min_deg >= 0.0) ||
+               !std::isfinite(odometry_anchor_sigma_min_deg)) {
         problem =
-            "pose graph: odometry_span_keyframes must not be negative (0: off), and "
-            "odometry_span_sigma_deg finite and not negative (0: off), got " +
-            std::to_string(odometry_span_keyframes) + " and " +
-            std::to_string(odometry_span_sigma_deg);
+            "pose graph: odometry_anchor_keyframes must not be negative (0: off), and "
+            "odometry_anchor_sigma_min_deg finite and not negative (0: off), got " +
+            std::to_string(odometry_anchor_keyframes) + " and " +
+            std::to_string(odometry_anchor_sigma_min_deg);
     } else if (!(tilt_sigma_deg >= 0.0) || !std::isfinite(tilt_sigma_deg)) {
         problem = "pose graph: tilt_sigma_deg must be finite and not negative";
     } else if (!(prune_residual_deg >= 0.0) || !std::isfinite(prune_residual_deg) ||
@@ -62,6 +63,64 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
     return problem.empty();
 }
 
+namespace {
+
+// One odometry edge's turn about the world's vertical (u = R_world_previous^T e_z), the odometry's
+// and the VIO's (none across a VIO gap), with the VIO factor's variance.
+struct EdgeHeading {
+    double odometry_rad = 0.0;
+    std::optional<double> vio_rad;
+    double vio_variance_rad2 = 0.0;
+    double dt_s = 0.0;
+};
+
+// The turn of R_previous_this about the world's vertical seen from the previous keyframe.
+double HeadingTurnRad(const Eigen::Matrix3d& R_world_previous,
+                      const Eigen::Matrix3d& R_previous_this) {
+    const Eigen::AngleAxisd turn(R_previous_this);
+    return turn.angle() * turn.axis().dot(R_world_previous.transpose() * Eigen::Vector3d::UnitZ());
+}
+
+// The odometry's heading error over `span` edges, from its disagreement with the VIO (header):
+// over every run of `span` edges that all carry the VIO's turn, x = sum(odometry - VIO) over
+// T = sum(dt); the VIO's drift b = sum(x T) / sum(T^2) is taken out, and the VIO's own share
+// (the sum of its factors' variances) is taken off the mean square:
+//   sigma^2 = mean((x - b T)^2) - mean(sum var_vio).
+// 0 when no such run exists or the VIO explains it all.
+double HeadingDisagreementSigmaRad(const std::vector<EdgeHeading>& headings, int span) {
+    if (span < 1 || static_cast<int>(headings.size()) < span) return 0.0;
+    const size_t n = headings.size();
+    // Prefix sums: x, T, VIO variance, and the edges without the VIO's turn.
+    std::vector<double> x(n + 1, 0.0), t(n + 1, 0.0), v(n + 1, 0.0);
+    std::vector<int> gaps(n + 1, 0);
+    for (size_t i = 0; i < n; ++i) {
+        const EdgeHeading& h = headings[i];
+        x[i + 1] = x[i] + (h.vio_rad ? h.odometry_rad - *h.vio_rad : 0.0);
+        t[i + 1] = t[i] + h.dt_s;
+        v[i + 1] = v[i] + h.vio_variance_rad2;
+        gaps[i + 1] = gaps[i] + (h.vio_rad ? 0 : 1);
+    }
+    std::vector<std::array<double, 3>> runs;  // x, T, VIO variance
+    for (size_t end = static_cast<size_t>(span); end <= n; ++end) {
+        const size_t begin = end - static_cast<size_t>(span);
+        if (gaps[end] != gaps[begin]) continue;
+        runs.push_back({x[end] - x[begin], t[end] - t[begin], v[end] - v[begin]});
+    }
+    if (runs.empty()) return 0.0;
+    double xt = 0.0, tt = 0.0;
+    for (const auto& r : runs) xt += r[0] * r[1], tt += r[1] * r[1];
+    const double drift = tt > 0.0 ? xt / tt : 0.0;
+    double mean_square = 0.0, vio_share = 0.0;
+    for (const auto& r : runs) {
+        mean_square += (r[0] - drift * r[1]) * (r[0] - drift * r[1]);
+        vio_share += r[2];
+    }
+    const double variance = (mean_square - vio_share) / static_cast<double>(runs.size());
+    return variance > 0.0 ? std::sqrt(variance) : 0.0;
+}
+
+}  // namespace
+
 struct LoopGraph::Impl {
     explicit Impl(const LoopGraphConfig& c)
         : config(c), closer(c.loops), deferred_keyframes(c.loops.QueryWindow()) {
@@ -74,6 +133,14 @@ struct LoopGraph::Impl {
 
     Status Solve() {
         const auto start = std::chrono::steady_clock::now();
+        if (graph.RotationFactorCount() > 0) {
+            anchor_sigma_rad =
+                std::max(config.odometry_anchor_sigma_min_deg * kDegToRad,
+                         HeadingDisagreementSigmaRad(headings, config.odometry_anchor_keyframes));
+            for (size_t i = 0; i < graph.RotationFactorCount(); ++i) {
+                SONARMAP_RETURN_IF_ERROR(graph.SetRotationFactorSigma(i, anchor_sigma_rad));
+            }
+        }
         const Result<backend::PoseGraphSummary> summary = graph.Optimize(config.graph);
         if (!summary.ok()) return summary.status();
         ++optimizations;
@@ -145,7 +212,8 @@ struct LoopGraph::Impl {
     int deferred_keyframes;  // keyframe q is searched when q + this many has been added
     std::vector<Eigen::Isometry3d> estimate;  // T_world_keyframe
     std::vector<double> path_m;               // odometry path length at each keyframe
-    int vio_factors_since_span = 0;           // VIO rotation factors since the last span's end
+    std::vector<EdgeHeading> headings;        // per odometry edge (keyframe 1, 2, ...)
+    double anchor_sigma_rad = 0.0;            // the anchor factors' sigma at the last solve
     std::vector<backend::LoopCandidate> candidates;
     std::vector<size_t> loop_candidate;  // per loop edge id of `graph`: its entry in `candidates`
     int accepted = 0;
@@ -198,26 +266,36 @@ Result<KeyframeUpdate> LoopGraph::AddKeyframe(const std::vector<frontend::Keyfra
                                  c.odometry_sigma_deg_per_unaided * u;
         SONARMAP_RETURN_IF_ERROR(s.graph.AddOdometryEdge(
             id - 1, id, T_rel, backend::InformationFromSigmas(sigma_m, sigma_deg * kDegToRad)));
+        const double dt_s = std::max(0.0, keyframe.stamp_s - keyframes[q - 1].stamp_s);
+        EdgeHeading heading;
+        heading.odometry_rad = HeadingTurnRad(T_world_previous.linear(), T_rel.linear());
+        heading.dt_s = dt_s;
         if (c.vio_rotation_sigma_deg > 0.0 && keyframe.vio_rotation_from_previous) {
-            const double dt_s = std::max(0.0, keyframe.stamp_s - keyframes[q - 1].stamp_s);
-            SONARMAP_RETURN_IF_ERROR(s.graph.AddVioRotationFactor(
-                id - 1, id, *keyframe.vio_rotation_from_previous, dt_s,
+            const double sigma_rad =
                 (c.vio_rotation_sigma_deg + c.vio_rotation_sigma_deg_per_sqrt_s * std::sqrt(dt_s)) *
-                    kDegToRad));
-            ++s.vio_factors_since_span;
+                kDegToRad;
+            SONARMAP_RETURN_IF_ERROR(s.graph.AddVioRotationFactor(
+                id - 1, id, *keyframe.vio_rotation_from_previous, dt_s, sigma_rad));
+            heading.vio_rad =
+                HeadingTurnRad(T_world_previous.linear(), *keyframe.vio_rotation_from_previous);
+            heading.vio_variance_rad2 = sigma_rad * sigma_rad;
         }
-        // A span factor every odometry_span_keyframes keyframes, where the VIO's rotation
-        // was weighed on the span (header).
-        const int span = c.odometry_span_keyframes;
-        if (span >= 1 && id % span == 0) {
-            if (c.odometry_span_sigma_deg > 0.0 && s.vio_factors_since_span > 0) {
-                const Eigen::Matrix3d R_span =
-                    keyframes[q - span].T_world_sonar.linear().transpose() *
+        s.headings.push_back(heading);
+        // An anchor factor on every odometry_anchor_keyframes-th keyframe whose last
+        // `every` edges hold a VIO factor; its sigma is estimated before each optimisation
+        // (header).
+        const int every = c.odometry_anchor_keyframes;
+        if (every >= 1 && c.odometry_anchor_sigma_min_deg > 0.0 && id % every == 0) {
+            const bool weighed =
+                std::any_of(s.headings.end() - every, s.headings.end(),
+                            [](const EdgeHeading& h) { return h.vio_rad.has_value(); });
+            if (weighed) {
+                const Eigen::Matrix3d R_first_this =
+                    keyframes.front().T_world_sonar.linear().transpose() *
                     keyframe.T_world_sonar.linear();
                 SONARMAP_RETURN_IF_ERROR(s.graph.AddRotationFactor(
-                    id - span, id, R_span, c.odometry_span_sigma_deg * kDegToRad));
+                    0, id, R_first_this, c.odometry_anchor_sigma_min_deg * kDegToRad));
             }
-            s.vio_factors_since_span = 0;
         }
     }
     if (s.config.depth_factors && z_world_depth_m) {
@@ -260,6 +338,7 @@ Status LoopGraph::Optimize() {
 
 size_t LoopGraph::KeyframeCount() const { return impl_->estimate.size(); }
 double LoopGraph::YawRateBias() const { return impl_->graph.YawRateBias(); }
+double LoopGraph::OdometryAnchorSigma() const { return impl_->anchor_sigma_rad; }
 const std::vector<Eigen::Isometry3d>& LoopGraph::T_world_keyframe() const {
     return impl_->estimate;
 }

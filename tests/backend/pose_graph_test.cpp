@@ -198,7 +198,8 @@ TEST(PoseGraphTest, RotationFactorIsWeighedAgainstTheEdges) {
         ASSERT_TRUE(graph.AddOdometryEdge(1, 2, step, info).ok());
         const Eigen::Matrix3d turn =
             Eigen::AngleAxisd(M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-        ASSERT_TRUE(graph.AddRotationFactor(0, 2, turn, sigma_deg * M_PI / 180.0).ok());
+        ASSERT_TRUE(graph.AddRotationFactor(0, 2, turn, 1.0).ok());  // re-weighed next
+        ASSERT_TRUE(graph.SetRotationFactorSigma(0, sigma_deg * M_PI / 180.0).ok());
         ASSERT_TRUE(graph.Optimize({}).ok());
         // The two edges in series: variance 2 edge_sigma^2 against sigma^2.
         const double edges_var = 2.0 * edge_sigma_deg * edge_sigma_deg;
@@ -302,6 +303,11 @@ TEST(PoseGraphTest, BadEdgesAreErrors) {
     EXPECT_FALSE(graph.AddRotationFactor(0, 1, I, std::nan("")).ok()) << "NaN sigma";
     EXPECT_FALSE(graph.AddRotationFactor(1, 1, I, 0.01).ok()) << "one node";
     EXPECT_FALSE(graph.AddRotationFactor(0, 9, I, 0.01).ok()) << "a missing node";
+    EXPECT_EQ(graph.RotationFactorCount(), 1u);
+    EXPECT_TRUE(graph.SetRotationFactorSigma(0, 0.02).ok());
+    EXPECT_FALSE(graph.SetRotationFactorSigma(1, 0.02).ok()) << "no such factor";
+    EXPECT_FALSE(graph.SetRotationFactorSigma(0, -0.02).ok());
+    EXPECT_FALSE(graph.SetRotationFactorSigma(0, std::nan("")).ok());
     EXPECT_FALSE(graph.SetYawRateBiasPrior(-1.0).ok());
     EXPECT_FALSE(graph.SetYawRateBiasPrior(std::nan("")).ok());
     EXPECT_EQ(graph.LoopEdgeCount(), 0u);

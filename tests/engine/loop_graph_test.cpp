@@ -383,13 +383,18 @@ TEST(LoopGraphVioRotationTest, ASteadyVioHeadingDriftIsEstimatedAndTakenOut) {
     for (const double t : turns) EXPECT_NEAR(t, 1.0, 0.01) << "the drift is taken out";
 }
 
-// 121 keyframes 1 m and 3 s apart on a straight line, heading 0. The odometry's heading is off
-// by 0.1 deg, alternately up and down (bounded, as the scan-to-map registration's is); the VIO's
-// heading wanders smoothly out to 0.6 deg and back, a random walk's slow part (with_vio false:
-// the keyframes carry no VIO rotation, as in sonar mode). Returns the largest heading error
-// after the optimisation, deg, and every keyframe's heading in `headings_deg`.
-double LargestHeadingErrorDeg(const LoopGraphConfig& base, bool with_vio,
-                              std::vector<double>* headings_deg = nullptr) {
+// 121 keyframes 1 m and 3 s apart on a straight line, heading 0. The odometry's heading error
+// at keyframe k is odometry_deg(k), the VIO's vio_deg(k) (with_vio false: the keyframes carry
+// no VIO rotation, as in sonar mode). Returns the largest heading error after the
+// optimisation, deg, every keyframe's heading in `headings_deg`, and the anchor factors' sigma.
+struct HeadingRun {
+    double largest_error_deg = 0.0;
+    std::vector<double> headings_deg;
+    double anchor_sigma_deg = 0.0;
+};
+template <typename Odometry, typename Vio>
+HeadingRun RunHeadings(const LoopGraphConfig& base, Odometry odometry_deg, Vio vio_deg,
+                       bool with_vio = true) {
     LoopGraphConfig config = base;
     config.loops_enabled = false;
     config.vio_rotation_sigma_deg = 0.05;
@@ -398,59 +403,87 @@ double LargestHeadingErrorDeg(const LoopGraphConfig& base, bool with_vio,
     const auto turn = [](double deg) {
         return Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     };
-    const int n = 121;
-    const auto vio_heading_deg = [n](int k) { return 0.6 * std::sin(M_PI * k / (n - 1)); };
     std::vector<frontend::Keyframe> keyframes;
-    for (int k = 0; k < n; ++k) {
+    for (int k = 0; k < 121; ++k) {
         frontend::Keyframe keyframe;
         keyframe.scan_index = 15 * k;
         keyframe.stamp_s = 3.0 * k;
-        keyframe.T_world_sonar = Eigen::Translation3d(k, 0.0, 0.0) *
-                                 Eigen::Isometry3d(turn(k == 0 ? 0.0 : (k % 2 ? 0.1 : -0.1)));
+        keyframe.T_world_sonar =
+            Eigen::Translation3d(k, 0.0, 0.0) * Eigen::Isometry3d(turn(odometry_deg(k)));
         if (k > 0 && with_vio) {
-            keyframe.vio_rotation_from_previous = turn(vio_heading_deg(k) - vio_heading_deg(k - 1));
+            keyframe.vio_rotation_from_previous = turn(vio_deg(k) - vio_deg(k - 1));
         }
         keyframes.push_back(keyframe);
         EXPECT_TRUE(graph->AddKeyframe(keyframes, std::nullopt).ok());
     }
     EXPECT_TRUE(graph->Optimize().ok());
-    double largest = 0.0;
+    HeadingRun run;
     for (const Eigen::Isometry3d& T : graph->T_world_keyframe()) {
         const Eigen::AngleAxisd rotation(T.linear());
         const double heading = rotation.angle() * rotation.axis().z() * 180.0 / M_PI;
-        if (headings_deg != nullptr) headings_deg->push_back(heading);
-        largest = std::max(largest, std::abs(heading));
+        run.headings_deg.push_back(heading);
+        run.largest_error_deg = std::max(run.largest_error_deg, std::abs(heading));
     }
-    return largest;
+    run.anchor_sigma_deg = graph->OdometryAnchorSigma() * 180.0 / M_PI;
+    EXPECT_EQ(CountsOf(*graph).odometry_anchor_sigma_rad, graph->OdometryAnchorSigma());
+    return run;
 }
 
-// Span factors (LoopGraphConfig::odometry_span_keyframes): the odometry's heading over 30
-// keyframes holds the VIO's slow wander, which wins over the edges' 0.3 deg without them.
-TEST(LoopGraphSpanTest, TheOdometrysHeadingOverASpanHoldsTheViosWander) {
+// A tunnel: the odometry's heading is off by 0.1 deg, alternately up and down (bounded, as the
+// scan-to-map registration's is); the VIO's wanders smoothly out to 0.6 deg and back, a random
+// walk's slow part.
+double TunnelOdometryDeg(int k) { return k == 0 ? 0.0 : (k % 2 ? 0.1 : -0.1); }
+double WanderingVioDeg(int k) { return 0.6 * std::sin(M_PI * k / 120.0); }
+
+// Anchor factors (LoopGraphConfig::odometry_anchor_keyframes): in the tunnel the odometry's
+// heading from the first keyframe to every 30th holds the VIO's slow wander, which wins over the
+// edges' 0.3 deg without them; the disagreement the VIO's own variance explains leaves the sigma
+// at its floor.
+TEST(LoopGraphAnchorTest, TheOdometrysHeadingFromTheStartHoldsTheViosWander) {
     const LoopGraphConfig edges_only;
-    const double without = LargestHeadingErrorDeg(edges_only, true);
-    EXPECT_GT(without, 0.5) << "the VIO's wander wins edge by edge";
-    LoopGraphConfig spans;
-    spans.odometry_span_keyframes = 30;
-    spans.odometry_span_sigma_deg = 0.15;
-    const double with = LargestHeadingErrorDeg(spans, true);
-    EXPECT_LT(with, 0.5 * without);
-    EXPECT_LT(with, 0.2) << "near the odometry's own 0.1 deg";
-    // Without the VIO's rotation (sonar mode) there is nothing to hold: no span factor, the
+    const HeadingRun without = RunHeadings(edges_only, TunnelOdometryDeg, WanderingVioDeg);
+    EXPECT_GT(without.largest_error_deg, 0.5) << "the VIO's wander wins edge by edge";
+    EXPECT_EQ(without.anchor_sigma_deg, 0.0) << "no anchor factors";
+    LoopGraphConfig anchors;
+    anchors.odometry_anchor_keyframes = 30;
+    anchors.odometry_anchor_sigma_min_deg = 0.15;
+    const HeadingRun with = RunHeadings(anchors, TunnelOdometryDeg, WanderingVioDeg);
+    EXPECT_LT(with.largest_error_deg, 0.5 * without.largest_error_deg);
+    EXPECT_DOUBLE_EQ(with.anchor_sigma_deg, 0.15) << "the floor";
+    // Without the VIO's rotation (sonar mode) there is nothing to hold: no anchor factor, the
     // same graph as without them.
-    std::vector<double> plain, spanned;
-    LargestHeadingErrorDeg(edges_only, false, &plain);
-    LargestHeadingErrorDeg(spans, false, &spanned);
-    EXPECT_EQ(plain, spanned);
+    EXPECT_EQ(RunHeadings(edges_only, TunnelOdometryDeg, WanderingVioDeg, false).headings_deg,
+              RunHeadings(anchors, TunnelOdometryDeg, WanderingVioDeg, false).headings_deg);
     for (const auto& [span, sigma] : std::vector<std::pair<int, double>>{
              {-1, 0.15}, {30, -0.1}, {30, std::numeric_limits<double>::quiet_NaN()}}) {
         LoopGraphConfig config;
-        config.odometry_span_keyframes = span;
-        config.odometry_span_sigma_deg = sigma;
+        config.odometry_anchor_keyframes = span;
+        config.odometry_anchor_sigma_min_deg = sigma;
         std::string why;
         EXPECT_FALSE(config.IsValid(&why)) << span << " " << sigma;
-        EXPECT_NE(why.find("odometry_span_keyframes"), std::string::npos) << why;
+        EXPECT_NE(why.find("odometry_anchor_keyframes"), std::string::npos) << why;
     }
+}
+
+// Open water: the odometry's heading wanders 0.8 deg (period 40 keyframes) while the VIO's is
+// right, plus a steady drift of 0.5 deg/min that the estimate must not count against the
+// odometry. The sigma comes out near the odometry's error over 30 keyframes, and the anchors do
+// not pull the heading off the VIO's.
+TEST(LoopGraphAnchorTest, AnOdometryThatWandersGetsLooseAnchors) {
+    const auto wandering_odometry = [](int k) { return 0.8 * std::sin(2.0 * M_PI * k / 40.0); };
+    const auto drifting_vio = [](int k) { return 0.5 / 60.0 * 3.0 * k; };
+    LoopGraphConfig anchors;
+    anchors.odometry_anchor_keyframes = 30;
+    anchors.odometry_anchor_sigma_min_deg = 0.15;
+    anchors.vio_yaw_rate_bias_sigma_deg_per_min = 1.0;
+    const HeadingRun run = RunHeadings(anchors, wandering_odometry, drifting_vio);
+    // Over 30 keyframes the wander's difference is 0.8 (sin(a) - sin(a - 3 pi / 2)), rms 0.8.
+    EXPECT_NEAR(run.anchor_sigma_deg, 0.8, 0.1);
+    LoopGraphConfig edges_only = anchors;
+    edges_only.odometry_anchor_keyframes = 0;
+    const HeadingRun without = RunHeadings(edges_only, wandering_odometry, drifting_vio);
+    EXPECT_LT(run.largest_error_deg, 0.4);
+    EXPECT_LT(run.largest_error_deg, without.largest_error_deg);
 }
 
 // A folder of config files for one test, removed at its end.
