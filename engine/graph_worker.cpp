@@ -17,7 +17,7 @@ GraphCounts CountsOf(const LoopGraph& graph) {
     counts.loops_pruned = graph.pruned();
     counts.optimizations = graph.optimizations();
     counts.vio_yaw_rate_bias_rad_s = graph.YawRateBias();
-    counts.odometry_anchor_sigma_rad = graph.OdometryAnchorSigma();
+    counts.odometry_span_sigma_rad = graph.OdometrySpanSigma();
     counts.search_verify_s = graph.search_verify_s();
     counts.verify_s = graph.verify_s();
     counts.optimize_s = graph.optimize_s();

@@ -36,8 +36,8 @@ struct GraphCounts {
     int loops_accepted = 0;  // in the graph now
     int loops_pruned = 0;    // accepted, then taken out (LoopGraph::pruned)
     int optimizations = 0;
-    double vio_yaw_rate_bias_rad_s = 0.0;    // LoopGraph::YawRateBias
-    double odometry_anchor_sigma_rad = 0.0;  // LoopGraph::OdometryAnchorSigma
+    double vio_yaw_rate_bias_rad_s = 0.0;  // LoopGraph::YawRateBias
+    double odometry_span_sigma_rad = 0.0;  // LoopGraph::OdometrySpanSigma
     double search_verify_s = 0.0;
     double verify_s = 0.0;
     double optimize_s = 0.0;

@@ -42,13 +42,13 @@ bool LoopGraphConfig::IsValid(std::string* why) const {
         problem =
             "pose graph: vio_rotation_sigma_deg, vio_rotation_sigma_deg_per_sqrt_s and "
             "vio_yaw_rate_bias_sigma_deg_per_min must be finite and not negative (0: off)";
-    } else if (odometry_anchor_keyframes < 0 || !(odometry_anchor_sigma_min_deg >= 0.0) ||
-               !std::isfinite(odometry_anchor_sigma_min_deg)) {
+    } else if (odometry_span_keyframes < 0 || !(odometry_span_sigma_min_deg >= 0.0) ||
+               !std::isfinite(odometry_span_sigma_min_deg)) {
         problem =
-            "pose graph: odometry_anchor_keyframes must not be negative (0: off), and "
-            "odometry_anchor_sigma_min_deg finite and not negative (0: off), got " +
-            std::to_string(odometry_anchor_keyframes) + " and " +
-            std::to_string(odometry_anchor_sigma_min_deg);
+            "pose graph: odometry_span_keyframes must not be negative (0: off), and "
+            "odometry_span_sigma_min_deg finite and not negative (0: off), got " +
+            std::to_string(odometry_span_keyframes) + " and " +
+            std::to_string(odometry_span_sigma_min_deg);
     } else if (!(tilt_sigma_deg >= 0.0) || !std::isfinite(tilt_sigma_deg)) {
         problem = "pose graph: tilt_sigma_deg must be finite and not negative";
     } else if (!(prune_residual_deg >= 0.0) || !std::isfinite(prune_residual_deg) ||
@@ -134,11 +134,11 @@ struct LoopGraph::Impl {
     Status Solve() {
         const auto start = std::chrono::steady_clock::now();
         if (graph.RotationFactorCount() > 0) {
-            anchor_sigma_rad =
-                std::max(config.odometry_anchor_sigma_min_deg * kDegToRad,
-                         HeadingDisagreementSigmaRad(headings, config.odometry_anchor_keyframes));
+            span_sigma_rad =
+                std::max(config.odometry_span_sigma_min_deg * kDegToRad,
+                         HeadingDisagreementSigmaRad(headings, config.odometry_span_keyframes));
             for (size_t i = 0; i < graph.RotationFactorCount(); ++i) {
-                SONARMAP_RETURN_IF_ERROR(graph.SetRotationFactorSigma(i, anchor_sigma_rad));
+                SONARMAP_RETURN_IF_ERROR(graph.SetRotationFactorSigma(i, span_sigma_rad));
             }
         }
         const Result<backend::PoseGraphSummary> summary = graph.Optimize(config.graph);
@@ -213,7 +213,7 @@ struct LoopGraph::Impl {
     std::vector<Eigen::Isometry3d> estimate;  // T_world_keyframe
     std::vector<double> path_m;               // odometry path length at each keyframe
     std::vector<EdgeHeading> headings;        // per odometry edge (keyframe 1, 2, ...)
-    double anchor_sigma_rad = 0.0;            // the anchor factors' sigma at the last solve
+    double span_sigma_rad = 0.0;              // the span factors' sigma at the last solve
     std::vector<backend::LoopCandidate> candidates;
     std::vector<size_t> loop_candidate;  // per loop edge id of `graph`: its entry in `candidates`
     int accepted = 0;
@@ -281,20 +281,19 @@ Result<KeyframeUpdate> LoopGraph::AddKeyframe(const std::vector<frontend::Keyfra
             heading.vio_variance_rad2 = sigma_rad * sigma_rad;
         }
         s.headings.push_back(heading);
-        // An anchor factor on every odometry_anchor_keyframes-th keyframe whose last
-        // `every` edges hold a VIO factor; its sigma is estimated before each optimisation
-        // (header).
-        const int every = c.odometry_anchor_keyframes;
-        if (every >= 1 && c.odometry_anchor_sigma_min_deg > 0.0 && id % every == 0) {
+        // A span factor on every odometry_span_keyframes-th keyframe whose span holds a VIO
+        // factor; its sigma is estimated before each optimisation (header).
+        const int span = c.odometry_span_keyframes;
+        if (span >= 1 && c.odometry_span_sigma_min_deg > 0.0 && id % span == 0) {
             const bool weighed =
-                std::any_of(s.headings.end() - every, s.headings.end(),
+                std::any_of(s.headings.end() - span, s.headings.end(),
                             [](const EdgeHeading& h) { return h.vio_rad.has_value(); });
             if (weighed) {
-                const Eigen::Matrix3d R_first_this =
-                    keyframes.front().T_world_sonar.linear().transpose() *
+                const Eigen::Matrix3d R_span =
+                    keyframes[q - span].T_world_sonar.linear().transpose() *
                     keyframe.T_world_sonar.linear();
                 SONARMAP_RETURN_IF_ERROR(s.graph.AddRotationFactor(
-                    0, id, R_first_this, c.odometry_anchor_sigma_min_deg * kDegToRad));
+                    id - span, id, R_span, c.odometry_span_sigma_min_deg * kDegToRad));
             }
         }
     }
@@ -338,7 +337,7 @@ Status LoopGraph::Optimize() {
 
 size_t LoopGraph::KeyframeCount() const { return impl_->estimate.size(); }
 double LoopGraph::YawRateBias() const { return impl_->graph.YawRateBias(); }
-double LoopGraph::OdometryAnchorSigma() const { return impl_->anchor_sigma_rad; }
+double LoopGraph::OdometrySpanSigma() const { return impl_->span_sigma_rad; }
 const std::vector<Eigen::Isometry3d>& LoopGraph::T_world_keyframe() const {
     return impl_->estimate;
 }

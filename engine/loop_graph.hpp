@@ -67,22 +67,23 @@ struct LoopGraphConfig {
     double vio_rotation_sigma_deg = 0.0;
     double vio_rotation_sigma_deg_per_sqrt_s = 0.0;
     double vio_yaw_rate_bias_sigma_deg_per_min = 0.0;
-    // Anchor factors (with the VIO rotation factors only): every odometry_anchor_keyframes-th
-    // keyframe k also holds the odometry's rotation from the first keyframe to k, when a VIO
-    // factor lies on its last odometry_anchor_keyframes edges (0 keyframes or a 0 sigma:
-    // none). The odometry's heading error does not grow like a random walk over the edges, as
-    // the edges' sigmas say: the scan-to-map registration holds it to its local map, so it
-    // levels off within ~30 edges and stays there (cave700_s1: 0.040 deg rms an edge, 0.16 /
-    // 0.20 / 0.16 deg between keyframes 30 / 200 / 600 apart), while the VIO's heading is a
-    // random walk (0.036 deg an edge, 0.50 over 100). Without the anchors the VIO's walk wins
-    // over the tunnel's heading. Where the view fixes heading badly the odometry's error is
-    // large (containers: 0.6-1.3 deg over 30 edges), so the sigma is estimated before every
-    // optimisation from the odometry's disagreement with the VIO over every run of
-    // odometry_anchor_keyframes edges, the VIO's drift and its own variance taken out, and
-    // held at odometry_anchor_sigma_min_deg or more (docs/benchmarks.md, "Session 29").
-    // Rotation only; translation keeps the edges'.
-    int odometry_anchor_keyframes = 0;
-    double odometry_anchor_sigma_min_deg = 0.0;
+    // Span factors (with the VIO rotation factors only): every odometry_span_keyframes-th
+    // keyframe k also holds the odometry's rotation from keyframe k - span to k, when a VIO
+    // factor lies on that span (0 keyframes or a 0 sigma: none). The odometry's heading error
+    // does not grow like a random walk over the edges, as the edges' sigmas say: the
+    // scan-to-map registration holds it to its local map, so it levels off within ~30 edges
+    // (cave700_s1: 0.040 deg rms an edge, 0.16 / 0.20 / 0.16 deg between keyframes 30 / 200 /
+    // 600 apart), while the VIO's heading is a random walk (0.036 deg an edge, 0.50 over 100).
+    // Without the spans the VIO's walk wins over the tunnel's heading. Where the view fixes
+    // heading badly the odometry's error is large (containers: 0.6-1.3 deg over 30 edges), so
+    // the sigma is estimated before every optimisation from the odometry's disagreement with
+    // the VIO over every run of `span` edges, the VIO's drift and its own variance taken out,
+    // and held at odometry_span_sigma_min_deg or more (docs/benchmarks.md, "Session 29").
+    // Rotation only; translation keeps the edges'. (Anchoring every factor at the first
+    // keyframe instead was measured and lost: the tail of the odometry's error, 0.6 deg,
+    // then fought the loops.)
+    int odometry_span_keyframes = 0;
+    double odometry_span_sigma_min_deg = 0.0;
     // Loop edges weighted by the verification's ICP Hessian (backend::LoopInformation), or
     // by the fixed sigmas below.
     bool loop_information_from_icp = true;
@@ -161,8 +162,8 @@ class LoopGraph {
     // The VIO's heading drift rate as estimated (rad/s about the world's z; 0 when not
     // estimated: vio_yaw_rate_bias_sigma_deg_per_min 0).
     double YawRateBias() const;
-    // The anchor factors' sigma at the last optimisation, rad (0: no anchor factor).
-    double OdometryAnchorSigma() const;
+    // The span factors' sigma at the last optimisation, rad (0: no span factor).
+    double OdometrySpanSigma() const;
     // Every candidate tried, in order.
     const std::vector<backend::LoopCandidate>& candidates() const;
     int accepted() const;  // in the graph now: accepted, less those pruned since

@@ -130,7 +130,7 @@ struct Pipeline::Impl {
         out->loops_pruned = counts.loops_pruned;
         out->optimizations = counts.optimizations;
         out->vio_yaw_rate_bias_rad_s = counts.vio_yaw_rate_bias_rad_s;
-        out->odometry_anchor_sigma_rad = counts.odometry_anchor_sigma_rad;
+        out->odometry_span_sigma_rad = counts.odometry_span_sigma_rad;
         out->search_verify_s = counts.search_verify_s;
         out->verify_s = counts.verify_s;
         out->optimize_s = counts.optimize_s;

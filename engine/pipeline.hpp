@@ -85,8 +85,8 @@ struct PipelineSummary {
     int optimizations = 0;
     // The VIO's heading drift rate the graph estimated (LoopGraph::YawRateBias; 0 when not).
     double vio_yaw_rate_bias_rad_s = 0.0;
-    // The anchor factors' estimated sigma (LoopGraph::OdometryAnchorSigma; 0 when none).
-    double odometry_anchor_sigma_rad = 0.0;
+    // The span factors' estimated sigma (LoopGraph::OdometrySpanSigma; 0 when none).
+    double odometry_span_sigma_rad = 0.0;
     size_t integrated_scans = 0;
     size_t strided_out_scans = 0;  // not fused: PipelineConfig::volume_scan_stride
     size_t volume_rebuilds = 0;

@@ -165,10 +165,10 @@ const std::pair<const char*, double LoopGraphConfig::*> kGraphReals[] = {
     {"prune_residual_deg", &LoopGraphConfig::prune_residual_deg},
     {"prune_residual_deg_no_gravity", &LoopGraphConfig::prune_residual_deg_no_gravity},
     {"prune_residual_m", &LoopGraphConfig::prune_residual_m},
-    {"odometry_anchor_sigma_min_deg", &LoopGraphConfig::odometry_anchor_sigma_min_deg},
+    {"odometry_span_sigma_min_deg", &LoopGraphConfig::odometry_span_sigma_min_deg},
 };
 const std::pair<const char*, int LoopGraphConfig::*> kGraphIntegers[] = {
-    {"odometry_anchor_keyframes", &LoopGraphConfig::odometry_anchor_keyframes},
+    {"odometry_span_keyframes", &LoopGraphConfig::odometry_span_keyframes},
 };
 const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"search_radius_m", &LoopConfig::search_radius_m},

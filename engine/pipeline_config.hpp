@@ -100,8 +100,8 @@ inline constexpr int kOfflineVolumeScanStride = 3;
 //           odometry_sigma_deg_per_unaided: 0, loop_information_from_icp: true,
 //           loop_sigma_m: 0.05, loop_sigma_deg: 3.0, depth_sigma_m: 0.03,
 //           vio_rotation_sigma_deg: 0, vio_rotation_sigma_deg_per_sqrt_s: 0,
-//           vio_yaw_rate_bias_sigma_deg_per_min: 0, odometry_anchor_keyframes: 0,
-//           odometry_anchor_sigma_min_deg: 0, tilt_sigma_deg: 0.02, loop_closure: {...}}
+//           vio_yaw_rate_bias_sigma_deg_per_min: 0, odometry_span_keyframes: 0,
+//           odometry_span_sigma_min_deg: 0, tilt_sigma_deg: 0.02, loop_closure: {...}}
 //     loop_closure holds backend::LoopClosureConfig's fields by their names (defaults and
 //     meaning there), e.g. {search_radius_m: 8, min_keyframe_gap: 30, min_time_gap_s: 60,
 //     submap_window: 10, query_window_keyframes: 6, voxel_sizes_m: [0.5, 0.25],

@@ -87,7 +87,7 @@ Status Pipeline::Save(const std::string& out_dir, const SaveOptions& options,
     report["loops_pruned"] = s.loops_pruned;
     report["optimizations"] = s.optimizations;
     report["vio_yaw_rate_bias_deg_per_min"] = s.vio_yaw_rate_bias_rad_s * 180.0 / M_PI * 60.0;
-    report["odometry_anchor_sigma_deg"] = s.odometry_anchor_sigma_rad * 180.0 / M_PI;
+    report["odometry_span_sigma_deg"] = s.odometry_span_sigma_rad * 180.0 / M_PI;
     report["volume"] = {{"integrated_scans", s.integrated_scans},
                         {"scan_stride", config.volume_scan_stride},
                         {"strided_out_scans", s.strided_out_scans},

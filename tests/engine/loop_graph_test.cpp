@@ -386,11 +386,11 @@ TEST(LoopGraphVioRotationTest, ASteadyVioHeadingDriftIsEstimatedAndTakenOut) {
 // 121 keyframes 1 m and 3 s apart on a straight line, heading 0. The odometry's heading error
 // at keyframe k is odometry_deg(k), the VIO's vio_deg(k) (with_vio false: the keyframes carry
 // no VIO rotation, as in sonar mode). Returns the largest heading error after the
-// optimisation, deg, every keyframe's heading in `headings_deg`, and the anchor factors' sigma.
+// optimisation, deg, every keyframe's heading in `headings_deg`, and the span factors' sigma.
 struct HeadingRun {
     double largest_error_deg = 0.0;
     std::vector<double> headings_deg;
-    double anchor_sigma_deg = 0.0;
+    double span_sigma_deg = 0.0;
 };
 template <typename Odometry, typename Vio>
 HeadingRun RunHeadings(const LoopGraphConfig& base, Odometry odometry_deg, Vio vio_deg,
@@ -424,8 +424,8 @@ HeadingRun RunHeadings(const LoopGraphConfig& base, Odometry odometry_deg, Vio v
         run.headings_deg.push_back(heading);
         run.largest_error_deg = std::max(run.largest_error_deg, std::abs(heading));
     }
-    run.anchor_sigma_deg = graph->OdometryAnchorSigma() * 180.0 / M_PI;
-    EXPECT_EQ(CountsOf(*graph).odometry_anchor_sigma_rad, graph->OdometryAnchorSigma());
+    run.span_sigma_deg = graph->OdometrySpanSigma() * 180.0 / M_PI;
+    EXPECT_EQ(CountsOf(*graph).odometry_span_sigma_rad, graph->OdometrySpanSigma());
     return run;
 }
 
@@ -435,52 +435,52 @@ HeadingRun RunHeadings(const LoopGraphConfig& base, Odometry odometry_deg, Vio v
 double TunnelOdometryDeg(int k) { return k == 0 ? 0.0 : (k % 2 ? 0.1 : -0.1); }
 double WanderingVioDeg(int k) { return 0.6 * std::sin(M_PI * k / 120.0); }
 
-// Anchor factors (LoopGraphConfig::odometry_anchor_keyframes): in the tunnel the odometry's
-// heading from the first keyframe to every 30th holds the VIO's slow wander, which wins over the
+// Span factors (LoopGraphConfig::odometry_span_keyframes): in the tunnel the odometry's
+// heading over every 30 keyframes holds the VIO's slow wander, which wins over the
 // edges' 0.3 deg without them; the disagreement the VIO's own variance explains leaves the sigma
 // at its floor.
-TEST(LoopGraphAnchorTest, TheOdometrysHeadingFromTheStartHoldsTheViosWander) {
+TEST(LoopGraphSpanTest, TheOdometrysHeadingOverASpanHoldsTheViosWander) {
     const LoopGraphConfig edges_only;
     const HeadingRun without = RunHeadings(edges_only, TunnelOdometryDeg, WanderingVioDeg);
     EXPECT_GT(without.largest_error_deg, 0.5) << "the VIO's wander wins edge by edge";
-    EXPECT_EQ(without.anchor_sigma_deg, 0.0) << "no anchor factors";
-    LoopGraphConfig anchors;
-    anchors.odometry_anchor_keyframes = 30;
-    anchors.odometry_anchor_sigma_min_deg = 0.15;
-    const HeadingRun with = RunHeadings(anchors, TunnelOdometryDeg, WanderingVioDeg);
+    EXPECT_EQ(without.span_sigma_deg, 0.0) << "no span factors";
+    LoopGraphConfig spans;
+    spans.odometry_span_keyframes = 30;
+    spans.odometry_span_sigma_min_deg = 0.15;
+    const HeadingRun with = RunHeadings(spans, TunnelOdometryDeg, WanderingVioDeg);
     EXPECT_LT(with.largest_error_deg, 0.5 * without.largest_error_deg);
-    EXPECT_DOUBLE_EQ(with.anchor_sigma_deg, 0.15) << "the floor";
-    // Without the VIO's rotation (sonar mode) there is nothing to hold: no anchor factor, the
+    EXPECT_DOUBLE_EQ(with.span_sigma_deg, 0.15) << "the floor";
+    // Without the VIO's rotation (sonar mode) there is nothing to hold: no span factor, the
     // same graph as without them.
     EXPECT_EQ(RunHeadings(edges_only, TunnelOdometryDeg, WanderingVioDeg, false).headings_deg,
-              RunHeadings(anchors, TunnelOdometryDeg, WanderingVioDeg, false).headings_deg);
+              RunHeadings(spans, TunnelOdometryDeg, WanderingVioDeg, false).headings_deg);
     for (const auto& [span, sigma] : std::vector<std::pair<int, double>>{
              {-1, 0.15}, {30, -0.1}, {30, std::numeric_limits<double>::quiet_NaN()}}) {
         LoopGraphConfig config;
-        config.odometry_anchor_keyframes = span;
-        config.odometry_anchor_sigma_min_deg = sigma;
+        config.odometry_span_keyframes = span;
+        config.odometry_span_sigma_min_deg = sigma;
         std::string why;
         EXPECT_FALSE(config.IsValid(&why)) << span << " " << sigma;
-        EXPECT_NE(why.find("odometry_anchor_keyframes"), std::string::npos) << why;
+        EXPECT_NE(why.find("odometry_span_keyframes"), std::string::npos) << why;
     }
 }
 
 // Open water: the odometry's heading wanders 0.8 deg (period 40 keyframes) while the VIO's is
 // right, plus a steady drift of 0.5 deg/min that the estimate must not count against the
-// odometry. The sigma comes out near the odometry's error over 30 keyframes, and the anchors do
+// odometry. The sigma comes out near the odometry's error over 30 keyframes, and the spans do
 // not pull the heading off the VIO's.
-TEST(LoopGraphAnchorTest, AnOdometryThatWandersGetsLooseAnchors) {
+TEST(LoopGraphSpanTest, AnOdometryThatWandersGetsLooseSpans) {
     const auto wandering_odometry = [](int k) { return 0.8 * std::sin(2.0 * M_PI * k / 40.0); };
     const auto drifting_vio = [](int k) { return 0.5 / 60.0 * 3.0 * k; };
-    LoopGraphConfig anchors;
-    anchors.odometry_anchor_keyframes = 30;
-    anchors.odometry_anchor_sigma_min_deg = 0.15;
-    anchors.vio_yaw_rate_bias_sigma_deg_per_min = 1.0;
-    const HeadingRun run = RunHeadings(anchors, wandering_odometry, drifting_vio);
+    LoopGraphConfig spans;
+    spans.odometry_span_keyframes = 30;
+    spans.odometry_span_sigma_min_deg = 0.15;
+    spans.vio_yaw_rate_bias_sigma_deg_per_min = 1.0;
+    const HeadingRun run = RunHeadings(spans, wandering_odometry, drifting_vio);
     // Over 30 keyframes the wander's difference is 0.8 (sin(a) - sin(a - 3 pi / 2)), rms 0.8.
-    EXPECT_NEAR(run.anchor_sigma_deg, 0.8, 0.1);
-    LoopGraphConfig edges_only = anchors;
-    edges_only.odometry_anchor_keyframes = 0;
+    EXPECT_NEAR(run.span_sigma_deg, 0.8, 0.1);
+    LoopGraphConfig edges_only = spans;
+    edges_only.odometry_span_keyframes = 0;
     const HeadingRun without = RunHeadings(edges_only, wandering_odometry, drifting_vio);
     EXPECT_LT(run.largest_error_deg, 0.4);
     EXPECT_LT(run.largest_error_deg, without.largest_error_deg);
