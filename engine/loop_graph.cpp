@@ -133,6 +133,7 @@ struct LoopGraph::Impl {
 
     Status Solve() {
         const auto start = std::chrono::steady_clock::now();
+        // Every rotation factor of the graph is a span factor (AddKeyframe).
         if (graph.RotationFactorCount() > 0) {
             span_sigma_rad =
                 std::max(config.odometry_span_sigma_min_deg * kDegToRad,
