@@ -238,6 +238,10 @@ TEST_F(PipelineTest, VolumeFollowsTheOptimisedKeyframesAndSaveWritesTheMapOutput
     EXPECT_EQ(summary.vio_yaw_rate_bias_rad_s, 0.0);
     EXPECT_DOUBLE_EQ(report["vio_yaw_rate_bias_deg_per_min"].get<double>(),
                      summary.vio_yaw_rate_bias_rad_s * 180.0 / M_PI * 60.0);
+    // No span factors by default (graph.odometry_span_keyframes 0).
+    EXPECT_EQ(summary.odometry_span_sigma_rad, 0.0);
+    EXPECT_DOUBLE_EQ(report["odometry_span_sigma_deg"].get<double>(),
+                     summary.odometry_span_sigma_rad * 180.0 / M_PI);
     EXPECT_DOUBLE_EQ(report["timings_s"]["loop_search"].get<double>(), summary.search_s());
     // The run's graph and loop closure settings, as a graph config would set them.
     EXPECT_EQ(report["config"]["graph"], GraphConfigJson(pipeline->config().graph));
