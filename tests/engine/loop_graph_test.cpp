@@ -477,7 +477,8 @@ TEST(LoopGraphSpanTest, AnOdometryThatWandersGetsLooseSpans) {
     spans.odometry_span_sigma_min_deg = 0.15;
     spans.vio_yaw_rate_bias_sigma_deg_per_min = 1.0;
     const HeadingRun run = RunHeadings(spans, wandering_odometry, drifting_vio);
-    // Over 30 keyframes the wander's difference is 0.8 (sin(a) - sin(a - 3 pi / 2)), rms 0.8.
+    // Over 30 keyframes the wander changes by 0.8 (sin(a) - sin(a - 3 pi / 2)) = 0.8 (sin(a) -
+    // cos(a)), whose rms is 0.8.
     EXPECT_NEAR(run.span_sigma_deg, 0.8, 0.1);
     LoopGraphConfig edges_only = spans;
     edges_only.odometry_span_keyframes = 0;
