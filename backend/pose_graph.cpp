@@ -90,6 +90,17 @@ struct PoseGraph::Impl {
     double yaw_rate_bias = 0.0;        // beta, rad/s
 
     bool Valid(int id) const { return id >= 0 && id < static_cast<int>(nodes.size()); }
+    // A rotation factor (`what`) a -> b needs two different nodes and a rotation matrix.
+    Status CheckRotationFactor(const char* what, int a, int b, const Eigen::Matrix3d& R_a_b) const {
+        if (!Valid(a) || !Valid(b) || a == b) {
+            return InvalidArgument(std::string(what) + " " + std::to_string(a) + " -> " +
+                                   std::to_string(b) + " needs two different existing nodes");
+        }
+        if (!IsValidRotation(R_a_b)) {
+            return InvalidArgument(std::string(what) + " needs a finite rotation matrix");
+        }
+        return Status::Ok();
+    }
     Status AddEdge(int a, int b, const Eigen::Isometry3d& T_a_b, const Matrix6d& information,
                    std::vector<Edge>* edges) {
         if (!Valid(a) || !Valid(b) || a == b) {
@@ -163,13 +174,7 @@ Status PoseGraph::AddTiltFactor(int id, const Eigen::Vector3d& up_in_node, doubl
 }
 
 Status PoseGraph::AddRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b, double sigma_rad) {
-    if (!impl_->Valid(a) || !impl_->Valid(b) || a == b) {
-        return InvalidArgument("rotation factor " + std::to_string(a) + " -> " + std::to_string(b) +
-                               " needs two different existing nodes");
-    }
-    if (!IsValidRotation(R_a_b)) {
-        return InvalidArgument("rotation factor needs a finite rotation matrix");
-    }
+    SONARMAP_RETURN_IF_ERROR(impl_->CheckRotationFactor("rotation factor", a, b, R_a_b));
     if (!(sigma_rad > 0.0) || !std::isfinite(sigma_rad)) {
         return InvalidArgument("rotation factor needs a positive finite sigma");
     }
@@ -193,13 +198,7 @@ Status PoseGraph::SetRotationFactorSigma(size_t index, double sigma_rad) {
 
 Status PoseGraph::AddVioRotationFactor(int a, int b, const Eigen::Matrix3d& R_a_b, double dt_s,
                                        double sigma_rad) {
-    if (!impl_->Valid(a) || !impl_->Valid(b) || a == b) {
-        return InvalidArgument("VIO rotation factor " + std::to_string(a) + " -> " +
-                               std::to_string(b) + " needs two different existing nodes");
-    }
-    if (!IsValidRotation(R_a_b)) {
-        return InvalidArgument("VIO rotation factor needs a finite rotation matrix");
-    }
+    SONARMAP_RETURN_IF_ERROR(impl_->CheckRotationFactor("VIO rotation factor", a, b, R_a_b));
     if (!(dt_s >= 0.0) || !std::isfinite(dt_s) || !(sigma_rad > 0.0) || !std::isfinite(sigma_rad)) {
         return InvalidArgument(
             "VIO rotation factor needs a finite time span >= 0 and a positive sigma");

@@ -11,6 +11,15 @@
 
 namespace sonarmap::backend::internal {
 
+// e_q = 2 vec(q_measured^-1 (q_a^-1 q_b)): the small-angle rotation by which the estimated
+// relative rotation misses the measured one (radians), shared by every rotation residual.
+template <typename T>
+Eigen::Matrix<T, 3, 1> RotationMiss(const Eigen::Quaternion<T>& q_measured,
+                                    const Eigen::Quaternion<T>& q_a,
+                                    const Eigen::Quaternion<T>& q_b) {
+    return T(2.0) * (q_measured.conjugate() * (q_a.conjugate() * q_b)).vec();
+}
+
 // The relative-pose residual of the header: r = U [e_p; e_q].
 class RelativePoseError {
   public:
@@ -24,13 +33,10 @@ class RelativePoseError {
                     T* residual_ptr) const {
         const Eigen::Map<const Eigen::Matrix<T, 3, 1>> p_a(p_a_ptr), p_b(p_b_ptr);
         const Eigen::Map<const Eigen::Quaternion<T>> q_a(q_a_ptr), q_b(q_b_ptr);
-        const Eigen::Quaternion<T> q_a_inverse = q_a.conjugate();
-        const Eigen::Quaternion<T> q_ab_estimated = q_a_inverse * q_b;
-        const Eigen::Matrix<T, 3, 1> p_ab_estimated = q_a_inverse * (p_b - p_a);
-        const Eigen::Quaternion<T> delta = q_ab_.template cast<T>().conjugate() * q_ab_estimated;
+        const Eigen::Matrix<T, 3, 1> p_ab_estimated = q_a.conjugate() * (p_b - p_a);
         Eigen::Map<Eigen::Matrix<T, 6, 1>> residual(residual_ptr);
         residual.template head<3>() = p_ab_estimated - p_ab_.template cast<T>();
-        residual.template tail<3>() = T(2.0) * delta.vec();
+        residual.template tail<3>() = RotationMiss<T>(q_ab_.template cast<T>(), q_a, q_b);
         residual.applyOnTheLeft(sqrt_information_.template cast<T>());
         return true;
     }
@@ -88,10 +94,8 @@ class RotationError {
     template <typename T>
     bool operator()(const T* q_a_ptr, const T* q_b_ptr, T* residual_ptr) const {
         const Eigen::Map<const Eigen::Quaternion<T>> q_a(q_a_ptr), q_b(q_b_ptr);
-        const Eigen::Quaternion<T> delta =
-            q_ab_.template cast<T>().conjugate() * (q_a.conjugate() * q_b);
         Eigen::Map<Eigen::Matrix<T, 3, 1>> residual(residual_ptr);
-        residual = T(2.0) * delta.vec() / T(sigma_rad_);
+        residual = RotationMiss<T>(q_ab_.template cast<T>(), q_a, q_b) / T(sigma_rad_);
         return true;
     }
 
@@ -114,9 +118,8 @@ class VioRotationError {
         const T angle = -beta[0] * T(dt_s_);
         const Eigen::Quaternion<T> drift(Eigen::AngleAxis<T>(angle, up_b));
         const Eigen::Quaternion<T> measured = q_ab_.template cast<T>() * drift;
-        const Eigen::Quaternion<T> delta = measured.conjugate() * (q_a.conjugate() * q_b);
         Eigen::Map<Eigen::Matrix<T, 3, 1>> residual(residual_ptr);
-        residual = T(2.0) * delta.vec() / T(sigma_rad_);
+        residual = RotationMiss<T>(measured, q_a, q_b) / T(sigma_rad_);
         return true;
     }
 
