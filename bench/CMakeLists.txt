@@ -92,3 +92,9 @@ if(SONARMAP_BENCH_PCL AND PCL_FOUND)
 else()
     message(STATUS "sonarmap_bench: no PCL peer (libpcl-dev not found or option off)")
 endif()
+
+# odometry_probe: one registration from the truth against a map built at the truth, scan by scan
+# (a measurement tool; docs/benchmarks.md, "Session 30").
+add_executable(odometry_probe odometry_probe.cpp)
+target_link_libraries(odometry_probe PRIVATE sonarmap::frontend sonarmap::io CLI11::CLI11)
+sonarmap_warnings(odometry_probe)

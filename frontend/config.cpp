@@ -60,6 +60,11 @@ const std::map<std::string, Key>& Keys() {
         SONARMAP_KEY(preprocess, min_neighbours, int),
         SONARMAP_KEY(preprocess, neighbour_tolerance_m, double),
         SONARMAP_KEY(preprocess, neighbour_tolerance_ratio, double),
+        SONARMAP_KEY(preprocess, column_fit_rows, int),
+        SONARMAP_KEY(preprocess, cv_column_fit_rows, int),
+        SONARMAP_KEY(preprocess, column_fit_tolerance_rows, double),
+        SONARMAP_KEY(preprocess, column_fit_noise_m, double),
+        SONARMAP_KEY(preprocess, column_fit_tolerance_ratio, double),
         SONARMAP_KEY(map, voxel_size_m, double),
         SONARMAP_KEY(map, max_points_per_voxel, int),
         SONARMAP_KEY(map, max_distance_m, double),
@@ -134,6 +139,20 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (!(std::isfinite(p.neighbour_tolerance_m) && p.neighbour_tolerance_m >= 0.0) ||
         !(std::isfinite(p.neighbour_tolerance_ratio) && p.neighbour_tolerance_ratio >= 0.0)) {
         return Fail(why, "preprocess.neighbour_tolerance_* must be >= 0");
+    }
+    // More than 8 rows a side is wider than any beam (1 keeps every return: a fit needs 3
+    // neighbours).
+    for (const int rows : {p.column_fit_rows, p.cv_column_fit_rows}) {
+        if (rows < 0 || rows > 8) {
+            return Fail(why, "preprocess.column_fit_rows and cv_column_fit_rows must be in [0, 8]");
+        }
+    }
+    if (!(std::isfinite(p.column_fit_tolerance_rows) && p.column_fit_tolerance_rows > 0.0) ||
+        !(std::isfinite(p.column_fit_noise_m) && p.column_fit_noise_m >= 0.0) ||
+        !(std::isfinite(p.column_fit_tolerance_ratio) && p.column_fit_tolerance_ratio >= 0.0)) {
+        return Fail(why,
+                    "preprocess.column_fit_tolerance_rows must be > 0, column_fit_noise_m "
+                    "and column_fit_tolerance_ratio >= 0");
     }
     if (!Positive(map.voxel_size_m)) return Fail(why, "map.voxel_size_m must be > 0");
     if (map.max_points_per_voxel < 1) return Fail(why, "map.max_points_per_voxel must be >= 1");

@@ -23,6 +23,23 @@ struct PreprocessConfig {
     int min_neighbours = 2;
     double neighbour_tolerance_m = 0.10;
     double neighbour_tolerance_ratio = 0.02;
+    // Footprint test (preprocess.hpp): a return is dropped when its range misses the
+    // line fitted through the ranges of the `column_fit_rows` pixels above and below it on the
+    // same surface (within neighbour_tolerance_m + column_fit_tolerance_ratio x r x rows apart)
+    // by more than column_fit_tolerance_rows x the fit's range change per row +
+    // column_fit_noise_m: its echo came from off the beam's axis. 0 rows: no test. VIO runs use
+    // column_fit_rows, sonar-only runs (constant-velocity prior) cv_column_fit_rows. Seed 1
+    // sonar-only RTE, off -> 2 rows: cavern 4.64 -> 2.44 %, pier 11.69 -> 4.25 %, container
+    // 9.16 -> 6.78 %, 700 m cave 0.985 -> 0.846 %; with the VIO prior it lost (pier 0.297 ->
+    // 0.401 %, cavern 0.085 -> 0.125 %): the gravity direction holds the tilt there, and the
+    // dropped grazing returns are most of the seabed (docs/benchmarks.md, "Session 30").
+    int column_fit_rows = 0;
+    int cv_column_fit_rows = 2;
+    double column_fit_tolerance_rows = 0.6;
+    double column_fit_noise_m = 0.02;
+    // 0.05: a grazing floor's range changes by ~0.1-0.5 m a row; the isolated-pixel test's 0.02
+    // would leave an off-axis echo's neighbours on one side only, and so untested.
+    double column_fit_tolerance_ratio = 0.05;
 };
 
 struct LocalMapConfig {

@@ -25,6 +25,15 @@ RegistrationConfig RegistrationFor(const OdometryConfig& config, bool constant_v
     return registration;
 }
 
+// Sonar-only runs (constant-velocity prior) take the footprint test's cv_ width.
+PreprocessConfig PreprocessFor(const OdometryConfig& config) {
+    PreprocessConfig preprocess = config.preprocess;
+    if (config.prior.kind == PriorKind::kConstantVelocity) {
+        preprocess.column_fit_rows = preprocess.cv_column_fit_rows;
+    }
+    return preprocess;
+}
+
 // Products of poses lose orthonormality slowly; re-project the rotation onto SO(3).
 Eigen::Isometry3d Orthonormalized(Eigen::Isometry3d T) {
     T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
@@ -38,6 +47,7 @@ Odometry::Odometry(const OdometryConfig& config, const SensorModel& sensor,
     : config_(config),
       registration_(RegistrationFor(config, config.prior.kind == PriorKind::kConstantVelocity)),
       gap_registration_(RegistrationFor(config, true)),
+      preprocess_(PreprocessFor(config)),
       sensor_(sensor),
       directions_(PixelDirections(sensor)),
       T_world_sonar_first_(T_world_sonar_first),
@@ -96,8 +106,7 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
     OdometryStep step;
     step.vio_scale = vio_scale_.scale();
     const auto preprocess_start = std::chrono::steady_clock::now();
-    const std::vector<Eigen::Vector3d> points =
-        Preprocess(scan, sensor_, directions_, config_.preprocess);
+    const std::vector<Eigen::Vector3d> points = Preprocess(scan, sensor_, directions_, preprocess_);
     step.preprocess_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - preprocess_start).count();
     step.points = static_cast<int>(points.size());

@@ -78,6 +78,7 @@ class Odometry {
     OdometryConfig config_;
     RegistrationConfig registration_;      // config_.registration with the cv_ keys when sonar-only
     RegistrationConfig gap_registration_;  // with the cv_ keys, for a VIO run's gap scans
+    PreprocessConfig preprocess_;          // config_.preprocess with the cv_ width when sonar-only
     SensorModel sensor_;
     std::vector<Eigen::Vector3d> directions_;  // PixelDirections(sensor_)
     Eigen::Isometry3d T_world_sonar_first_;

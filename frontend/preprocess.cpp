@@ -12,6 +12,29 @@ bool InRange(double range_m, const PreprocessConfig& config) {
     return std::isfinite(range_m) && range_m >= config.range_min_m && range_m <= config.range_max_m;
 }
 
+// The footprint test (preprocess.hpp): true when the range r of pixel (px, py) misses the line
+// fitted through its column neighbours on the same surface (a tolerance that widens per row)
+// by more than the allowed share of a row's range change.
+bool OffAxis(const RangeImage& image, int px, int py, double r, const PreprocessConfig& config) {
+    const int rows = config.column_fit_rows;
+    double n = 0.0, sum_d = 0.0, sum_dd = 0.0, sum_r = 0.0, sum_dr = 0.0;
+    for (int d = -rows; d <= rows; ++d) {
+        const int qy = py + d;
+        if (d == 0 || qy < 0 || qy >= image.height) continue;
+        const double rq = image.at(px, qy);
+        const double tolerance_m =
+            config.neighbour_tolerance_m + config.column_fit_tolerance_ratio * r * std::abs(d);
+        if (!(rq > 0.0) || std::abs(rq - r) > tolerance_m) continue;
+        n += 1.0, sum_d += d, sum_dd += d * d, sum_r += rq, sum_dr += d * rq;
+    }
+    const double det = n * sum_dd - sum_d * sum_d;
+    if (n < 3.0 || !(det > 0.0)) return false;  // too few neighbours to judge: kept
+    const double at_axis_m = (sum_dd * sum_r - sum_d * sum_dr) / det;  // the fit at d = 0
+    const double per_row_m = (n * sum_dr - sum_d * sum_r) / det;
+    return std::abs(r - at_axis_m) >
+           config.column_fit_tolerance_rows * std::abs(per_row_m) + config.column_fit_noise_m;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> PixelDirections(const SensorModel& sensor) {
@@ -57,6 +80,7 @@ std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sen
                     }
                 }
                 if (neighbours < config.min_neighbours) continue;
+                if (config.column_fit_rows > 0 && OffAxis(image, px, py, r, config)) continue;
                 points.push_back(tabulated
                                      ? r * directions[static_cast<size_t>(py) * image.width + px]
                                      : sensor.PixelToPoint(px, py, r));

@@ -1,7 +1,28 @@
 // Scan preprocessing for registration: no-return pixels dropped, ranges cropped, isolated
-// pixels removed by a range-image neighbourhood test. The result stays dense: sonar scans hold
-// 5-12 k returns, not LiDAR's 100 k, so every surviving point is a registration source point;
-// only what enters the local map is downsampled (VoxelDownsample).
+// pixels removed by a range-image neighbourhood test, and (as configured) returns whose echo
+// came from off the beam's axis removed by a footprint test. The result stays dense: sonar
+// scans hold 5-12 k returns, not LiDAR's 100 k, so every surviving point is a registration
+// source point; only what enters the local map is downsampled (VoxelDownsample).
+//
+// The footprint test. A beam is 2.4 deg tall and its pixels are 0.625 deg apart, so a column
+// samples a surface about four times per beam height. The sensor reports the strongest echo
+// of the whole footprint; on a surface met at a slant the footprint spans a range of ranges,
+// and the echo that wins may come from up to +-1.8 deg off the axis (fading decides). Placed
+// on the axis, such a point sits r x the offset off the surface: ~0.1 m at 8 m for a row's
+// worth. Its neighbours' footprints overlap it, and most of their echoes come from near their
+// axes, so the line through the neighbours' ranges (row offset d = -k..k, d != 0, on the same
+// surface) predicts the range at the pixel's axis, r_fit, and its change per row, g. The
+// return is dropped when
+//   |r - r_fit| > column_fit_tolerance_rows |g| + column_fit_noise_m
+// i.e. when its echo came from more than that share of a row off the axis. A pixel with fewer
+// than 3 such neighbours (an edge, the image border) is kept. "On the same surface" is judged
+// against the pixel's own range (neighbour_tolerance_m + column_fit_tolerance_ratio r |d|), so
+// on a surface met so obliquely that its range grows by more than about that per row (~0.5 m a
+// row at 10 m), an off-axis echo's far-side neighbours drop out and it is kept too. On simulated
+// cavern scans it drops ~22 % of the returns. What it is for: sonar-only odometry tips over where a
+// view fixes the tilt poorly, and the scattered grazing points are what tips it
+// (docs/benchmarks.md, "Session 30": with one ray per beam, no footprint, cavern sonar-only RTE is
+// 0.53 % against 4.64 %).
 #pragma once
 
 #include <Eigen/Core>

@@ -452,6 +452,90 @@ TEST(PreprocessTest, TabulatedDirectionsGiveTheSamePointsBitForBit) {
     EXPECT_EQ(Preprocess(scan, sensor, wrong, config), plain);
 }
 
+// A slanted plane m . p = 4 m (m = (1, 0, 0.9): 3-11 m away, ~0.08 m of range a row), above a
+// depth step to a surface 3 m farther in the top 10 rows. Every 5th pixel of every 5th row from
+// 15 to 55 (`off_axis`) reports the plane's range 1.5 rows towards its nearer side instead of
+// its axis's, as a footprint's off-axis echo does (preprocess.hpp); the rest are exact. (Below
+// row 55, at the sides, the plane's range grows by ~0.3 m a row, and a neighbour 1 row away on
+// the far side falls outside the tolerance: such a return is not judged, preprocess.hpp.)
+struct FootprintScan {
+    Scan scan;
+    size_t returns = 0, off_axis = 0;
+};
+FootprintScan SlantedPlaneWithOffAxisEchoes(const SensorModel& sensor) {
+    const Eigen::Vector3d m(1.0, 0.0, 0.9);
+    const auto plane_range = [&](double px, double py) {
+        return 4.0 / m.dot(sensor.Direction(px, py));
+    };
+    FootprintScan out;
+    out.scan.range = RangeImage(sensor.width, sensor.height);
+    for (int py = 0; py < sensor.height; ++py) {
+        for (int px = 0; px < sensor.width; ++px) {
+            double r = plane_range(px, py) + (py < 10 ? 3.0 : 0.0);
+            if (px % 5 == 0 && py % 5 == 0 && py >= 15 && py <= 55) {
+                r = std::min(plane_range(px, py - 1.5), plane_range(px, py + 1.5));
+                ++out.off_axis;
+            }
+            out.scan.range.at(px, py) = static_cast<float>(r);
+            ++out.returns;
+        }
+    }
+    return out;
+}
+
+// The footprint test drops exactly the off-axis echoes: not their neighbours, whose fits they
+// enter, and not the returns beside the depth step, which have too few neighbours on their
+// surface to judge. Without it every return is kept.
+TEST(PreprocessTest, TheFootprintTestDropsTheEchoesFromOffTheAxis) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const FootprintScan input = SlantedPlaneWithOffAxisEchoes(sensor);
+    ASSERT_GT(input.off_axis, 400u);
+    PreprocessConfig config;
+    config.column_fit_rows = 0;
+    const size_t all = Preprocess(input.scan, sensor, config).size();
+    EXPECT_GT(all, input.returns - 10) << "the isolated-pixel test keeps (nearly) every return";
+    config.column_fit_rows = 2;
+    const std::vector<Eigen::Vector3d> kept = Preprocess(input.scan, sensor, config);
+    EXPECT_EQ(kept.size(), all - input.off_axis);
+    // None of the kept points is an off-axis one: each lies on its plane or the far surface.
+    const Eigen::Vector3d m(1.0, 0.0, 0.9);
+    for (const Eigen::Vector3d& p : kept) {
+        const double on_plane = std::abs(m.dot(p) - 4.0);
+        const double on_far = std::abs(m.dot(p) - 4.0 * (p.norm() / (p.norm() - 3.0)));
+        double px = 0.0, py = 0.0;
+        sensor.PointToPixel(p, &px, &py);
+        ASSERT_LT(std::min(on_plane, on_far), 1e-4) << "pixel " << px << ", " << py;
+    }
+    // A wide tolerance lets them through again.
+    config.column_fit_tolerance_rows = 3.0;
+    EXPECT_EQ(Preprocess(input.scan, sensor, config).size(), all);
+}
+
+// Odometry takes cv_column_fit_rows when sonar-only and column_fit_rows with the VIO prior.
+TEST(OdometryTest, TheFootprintTestRunsWhereTheConfigSaysForEachPrior) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    FootprintScan input = SlantedPlaneWithOffAxisEchoes(sensor);
+    input.scan.stamp_s = 1.0;
+    const auto points_with = [&](PriorKind kind, int rows, int cv_rows) {
+        OdometryConfig config;
+        config.prior.kind = kind;
+        config.preprocess.column_fit_rows = rows;
+        config.preprocess.cv_column_fit_rows = cv_rows;
+        Odometry odometry(config, sensor);
+        const Result<OdometryStep> step = odometry.Register(input.scan);
+        EXPECT_TRUE(step.ok()) << step.status().ToString();
+        return step.ok() ? static_cast<size_t>(step->points) : 0u;
+    };
+    PreprocessConfig plain;
+    plain.column_fit_rows = 0;
+    const size_t all = Preprocess(input.scan, sensor, plain).size();
+    const size_t tested = all - input.off_axis;
+    EXPECT_EQ(points_with(PriorKind::kConstantVelocity, 0, 2), tested);
+    EXPECT_EQ(points_with(PriorKind::kConstantVelocity, 2, 0), all);
+    EXPECT_EQ(points_with(PriorKind::kVio, 0, 2), all);
+    EXPECT_EQ(points_with(PriorKind::kVio, 2, 0), tested);
+}
+
 TEST(OdometryTest, EmptyAndNanScansAreSkippedWithFinitePoses) {
     const SensorModel sensor = SensorModel::Sonar3D15Navigation();
     Odometry odometry(OdometryConfig{}, sensor);
