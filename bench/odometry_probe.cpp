@@ -93,6 +93,7 @@ int Pull(const Probe& probe, int from, int to, int every, double sigma_m) {
                                probe.config.map.max_points_per_voxel);
     Stats all, block;
     int block_start = -1;
+    to = std::min(to, static_cast<int>(probe.dataset->ScanCount()));
     for (int n = 0; n < to; ++n) {
         double stamp_s = 0.0;
         const Result<std::vector<Eigen::Vector3d>> points = probe.Points(n, &stamp_s);
@@ -184,6 +185,12 @@ int Replay(const Probe& probe, int from, int to, int every, int scans, double si
     frontend::VoxelHashMap map(probe.config.map.voxel_size_m, probe.config.map.max_distance_m,
                                probe.config.map.max_points_per_voxel);
     const int count = static_cast<int>(probe.dataset->ScanCount());
+    if (std::max(2, from) + scans > count) {
+        return Fail(InvalidArgument(
+            probe.dataset->directory() + ": a replay of " + std::to_string(scans) +
+            " scans from scan " + std::to_string(std::max(2, from)) + " needs " +
+            std::to_string(std::max(2, from) + scans) + " scans, not " + std::to_string(count)));
+    }
     to = std::min(to, count - scans);
     const bool verbose = from + every >= to;
     std::vector<std::vector<Eigen::Vector3d>> points(static_cast<size_t>(count));

@@ -22,3 +22,11 @@ if(TARGET loop_probe)
                      $<TARGET_FILE:loop_probe> ${CMAKE_CURRENT_BINARY_DIR}/loop_probe)
     set_tests_properties(bench.loop_probe PROPERTIES TIMEOUT 120)
 endif()
+
+# bench/odometry_probe: both modes on a short simulated cavern, and its bad-input errors.
+if(TARGET odometry_probe)
+    add_test(NAME bench.odometry_probe
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/odometry_probe.sh $<TARGET_FILE:sonarmap>
+                     $<TARGET_FILE:odometry_probe> ${CMAKE_CURRENT_BINARY_DIR}/odometry_probe)
+    set_tests_properties(bench.odometry_probe PROPERTIES TIMEOUT 120)
+endif()
