@@ -30,6 +30,7 @@
 #include "frontend/adaptive_threshold.hpp"
 #include "frontend/config.hpp"
 #include "frontend/motion_prior.hpp"
+#include "frontend/odometry.hpp"
 #include "frontend/preprocess.hpp"
 #include "frontend/registration.hpp"
 #include "frontend/voxel_hash_map.hpp"
@@ -269,13 +270,10 @@ int main(int argc, char** argv) {
         if (!loaded.ok()) return Fail(loaded.status());
         probe.config = *loaded;
     }
-    // The sonar-only registration (frontend/odometry.cpp, RegistrationFor).
-    probe.registration = probe.config.registration;
-    probe.registration.converge_on_remaining = probe.registration.cv_converge_on_remaining;
-    probe.registration.convergence_step = probe.registration.cv_convergence_step;
-    probe.registration.max_extrapolation = probe.registration.cv_max_extrapolation;
-    probe.registration.max_iterations = probe.registration.cv_max_iterations;
-    probe.config.preprocess.column_fit_rows = probe.config.preprocess.cv_column_fit_rows;
+    // Sonar-only: the odometry's own settings for a constant-velocity run.
+    probe.config.prior.kind = frontend::PriorKind::kConstantVelocity;
+    probe.registration = frontend::RegistrationFor(probe.config, true);
+    probe.config.preprocess = frontend::PreprocessFor(probe.config);
     probe.directions = frontend::PixelDirections(dataset->info().sensor);
     if (replay > 0) return Replay(probe, from, to, every, replay, sigma_m);
     return Pull(probe, from, to, every, sigma_m);

@@ -10,10 +10,7 @@
 #include "frontend/registration.hpp"
 
 namespace sonarmap::frontend {
-namespace {
 
-// Sonar-only runs (constant-velocity prior) register with the cv_ keys (config.hpp), and so do
-// a VIO run's gap scans (cv_keys_in_vio_gaps).
 RegistrationConfig RegistrationFor(const OdometryConfig& config, bool constant_velocity) {
     RegistrationConfig registration = config.registration;
     if (constant_velocity) {
@@ -25,7 +22,6 @@ RegistrationConfig RegistrationFor(const OdometryConfig& config, bool constant_v
     return registration;
 }
 
-// Sonar-only runs (constant-velocity prior) take the footprint test's cv_ width.
 PreprocessConfig PreprocessFor(const OdometryConfig& config) {
     PreprocessConfig preprocess = config.preprocess;
     if (config.prior.kind == PriorKind::kConstantVelocity) {
@@ -33,6 +29,8 @@ PreprocessConfig PreprocessFor(const OdometryConfig& config) {
     }
     return preprocess;
 }
+
+namespace {
 
 // Products of poses lose orthonormality slowly; re-project the rotation onto SO(3).
 Eigen::Isometry3d Orthonormalized(Eigen::Isometry3d T) {

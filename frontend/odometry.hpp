@@ -20,6 +20,14 @@
 
 namespace sonarmap::frontend {
 
+// The registration settings of a scan: config.registration with the cv_ keys (config.hpp) for
+// a constant-velocity guess (sonar-only runs, and a VIO run's gap scans with
+// cv_keys_in_vio_gaps).
+RegistrationConfig RegistrationFor(const OdometryConfig& config, bool constant_velocity);
+// The preprocessing of a run: config.preprocess with the footprint test's cv_column_fit_rows
+// when the run is sonar-only (constant-velocity prior).
+PreprocessConfig PreprocessFor(const OdometryConfig& config);
+
 struct OdometryStep {
     Eigen::Isometry3d T_world_sonar = Eigen::Isometry3d::Identity();
     bool registered = false;  // ICP ran and its result is the pose

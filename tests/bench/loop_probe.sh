@@ -21,17 +21,7 @@ awk '$1 == 1 && $2 == "40-50" { found = 1; ok = ($4 > -0.01 && $4 < 0.01) }
      END { exit !(found && ok) }' "$work/bias.txt" ||
     { echo "sand at 40-50 deg should not"; exit 1; }
 
-expect_error() {  # expect_error TEXT ARGS...: exit code 1 and TEXT in the message
-    local text=$1
-    shift
-    local status=0
-    "$probe" "$@" > "$work/err.txt" 2>&1 || status=$?
-    if [ "$status" -ne 1 ] || ! grep -q "$text" "$work/err.txt"; then
-        echo "loop_probe $*: expected exit 1 and '$text', got $status:"
-        cat "$work/err.txt"
-        exit 1
-    fi
-}
+source "$(dirname "$0")/expect_error.sh"
 expect_error "does not exist" "$work/missing" --range-bias
 expect_error "needs RUN_DIR" "$work/pier"
 expect_error "keyframes.csv" "$work/pier" "$work/no_run" --query 1 --target 0

@@ -23,17 +23,7 @@ cat "$work/replay.txt"
 awk '$1 == "replays" { found = 1; ok = ($2 >= 2 && $11 + 0 < 1.5) } END { exit !(found && ok) }' \
     "$work/replay.txt" || { echo "replay: the mean end tilt should stay under 1.5 deg"; exit 1; }
 
-expect_error() {  # expect_error TEXT ARGS...: exit code 1 and TEXT in the message
-    local text=$1
-    shift
-    local status=0
-    "$probe" "$@" > "$work/err.txt" 2>&1 || status=$?
-    if [ "$status" -ne 1 ] || ! grep -q "$text" "$work/err.txt"; then
-        echo "odometry_probe $*: expected exit 1 and '$text', got $status:"
-        cat "$work/err.txt"
-        exit 1
-    fi
-}
+source "$(dirname "$0")/expect_error.sh"
 expect_error "does not exist" "$work/missing"
 expect_error "needs 5020 scans" "$work/cavern" --from 20 --replay 5000
 printf 'preprocess:\n  cv_column_fit_rows: 9\n' > "$work/bad.yaml"
