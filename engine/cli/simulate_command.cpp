@@ -1,4 +1,5 @@
-// sonarmap simulate --scene NAME --seed N --out DIR [--duration-s S] [--length-m L] [--quiet]
+// sonarmap simulate --scene NAME --seed N --out DIR [--duration-s S] [--length-m L]
+//                   [--subrays WxH] [--quiet]
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -24,6 +25,17 @@ const CLI::Validator kNotNegative(
         return "'" + text + "' must be a number >= 0";
     },
     "NUMBER >= 0");
+
+// "WxH": the footprint's sub-rays across yaw x across pitch, each 1..9 ("1x1": one ray a beam).
+bool ParseSubrays(const std::string& text, int* across_yaw, int* across_pitch) {
+    int w = 0, h = 0;
+    char x = 0, rest = 0;
+    if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x') return false;
+    if (w < 1 || w > 9 || h < 1 || h > 9) return false;
+    *across_yaw = w;
+    *across_pitch = h;
+    return true;
+}
 
 struct SimulateArgs {
     sim::SimulateOptions options;
@@ -54,6 +66,13 @@ nlohmann::json SummaryJson(const sim::SimulateSummary& s) {
     return j;
 }
 
+nlohmann::json SonarJson(const sim::SonarSimConfig& sonar) {
+    nlohmann::json j;
+    j["subrays_horizontal"] = sonar.subrays_horizontal;
+    j["subrays_vertical"] = sonar.subrays_vertical;
+    return j;
+}
+
 int RunSimulate(const SimulateArgs& args) {
     Progress progress("scans", ProgressWanted(args.quiet));
     const Result<sim::SimulateSummary> summary =
@@ -65,7 +84,8 @@ int RunSimulate(const SimulateArgs& args) {
         return kExitBadInput;
     }
     const sim::SimulateSummary& s = *summary;
-    const nlohmann::json j = SummaryJson(s);
+    nlohmann::json j = SummaryJson(s);
+    j["sonar"] = SonarJson(args.options.sonar);
     // Written beside the dataset (not part of the format): what this run measured.
     const Status written =
         io::WriteFileAtomically(args.out_dir + "/simulation.json", j.dump(2) + "\n");
@@ -107,6 +127,17 @@ void AddSimulateCommand(CLI::App& app, CommandList* commands) {
     sub->add_option("--length-m", args->options.length_m,
                     "Total route length in metres (0 = the scene's default)")
         ->check(kNotNegative);
+    sub->add_option_function<std::string>(
+           "--subrays",
+           [args](const std::string& text) {
+               sim::SonarSimConfig& sonar = args->options.sonar;
+               if (!ParseSubrays(text, &sonar.subrays_horizontal, &sonar.subrays_vertical)) {
+                   throw CLI::ValidationError("--subrays", "'" + text +
+                                                               "' must be WxH, each 1..9 (e.g. 3x5)");
+               }
+           },
+           "Footprint sub-rays across yaw x pitch (default 3x5; 1x1: one ray a beam, no footprint)")
+        ->type_name("WxH");
     sub->add_flag("--quiet", args->quiet, "No progress line");
     commands->emplace_back(sub, [args] { return RunSimulate(*args); });
 }

@@ -11,6 +11,11 @@ add_test(NAME cli.odometry_config
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_odometry.sh $<TARGET_FILE:sonarmap>)
 set_tests_properties(cli.odometry_config PROPERTIES TIMEOUT 300)
 
+# sonarmap simulate --subrays: the footprint's sampling, recorded; bad values refused.
+add_test(NAME cli.simulate_subrays
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_simulate.sh $<TARGET_FILE:sonarmap>)
+set_tests_properties(cli.simulate_subrays PROPERTIES TIMEOUT 300)
+
 # The command line of eval and --origin: exit codes, one-line errors, sidecar and eval.json.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
