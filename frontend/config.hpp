@@ -40,6 +40,15 @@ struct PreprocessConfig {
     // 0.05: a grazing floor's range changes by ~0.1-0.5 m a row; the isolated-pixel test's 0.02
     // would leave an off-axis echo's neighbours on one side only, and so untested.
     double column_fit_tolerance_ratio = 0.05;
+    // Re-angling (preprocess.hpp): a return the footprint test keeps is placed at the pitch
+    // where its column's fit meets its range, at most column_fit_reangle_rows off its axis,
+    // where the fit's range changes by at most column_fit_reangle_max_m_per_row a row (0 rows:
+    // on the axis). Sonar-only RTE, seeds 1 / 2 / 3: cavern 2.44 / 1.41 / 0.54 -> 0.47 / ... %
+    // (one ray per beam, no footprint at all: 0.53 % on seed 1). Re-angling the grazing
+    // returns too (no limit) gains as much on the cavern but tips the 700 m cave in replays
+    // (mean end tilt 0.69 -> 0.95 deg; docs/benchmarks.md, "Session 31").
+    double column_fit_reangle_rows = 0.3;
+    double column_fit_reangle_max_m_per_row = 0.1;
 };
 
 struct LocalMapConfig {

@@ -1,5 +1,6 @@
 #include "frontend/preprocess.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -12,10 +13,16 @@ bool InRange(double range_m, const PreprocessConfig& config) {
     return std::isfinite(range_m) && range_m >= config.range_min_m && range_m <= config.range_max_m;
 }
 
-// The footprint test (preprocess.hpp): true when the range r of pixel (px, py) misses the line
-// fitted through its column neighbours on the same surface (a tolerance that widens per row)
-// by more than the allowed share of a row's range change.
-bool OffAxis(const RangeImage& image, int px, int py, double r, const PreprocessConfig& config) {
+// The line through the ranges of pixel (px, py)'s column neighbours on the same surface as its
+// range r (preprocess.hpp): the fitted range at the pixel's axis and its change per row. False
+// when fewer than 3 neighbours qualify (an edge, the image border): the pixel cannot be judged.
+struct ColumnFit {
+    double at_axis_m = 0.0;
+    double per_row_m = 0.0;
+};
+
+bool FitColumn(const RangeImage& image, int px, int py, double r, const PreprocessConfig& config,
+               ColumnFit* fit) {
     const int rows = config.column_fit_rows;
     double n = 0.0, sum_d = 0.0, sum_dd = 0.0, sum_r = 0.0, sum_dr = 0.0;
     for (int d = -rows; d <= rows; ++d) {
@@ -28,11 +35,28 @@ bool OffAxis(const RangeImage& image, int px, int py, double r, const Preprocess
         n += 1.0, sum_d += d, sum_dd += d * d, sum_r += rq, sum_dr += d * rq;
     }
     const double det = n * sum_dd - sum_d * sum_d;
-    if (n < 3.0 || !(det > 0.0)) return false;  // too few neighbours to judge: kept
-    const double at_axis_m = (sum_dd * sum_r - sum_d * sum_dr) / det;  // the fit at d = 0
-    const double per_row_m = (n * sum_dr - sum_d * sum_r) / det;
-    return std::abs(r - at_axis_m) >
-           config.column_fit_tolerance_rows * std::abs(per_row_m) + config.column_fit_noise_m;
+    if (n < 3.0 || !(det > 0.0)) return false;
+    fit->at_axis_m = (sum_dd * sum_r - sum_d * sum_dr) / det;
+    fit->per_row_m = (n * sum_dr - sum_d * sum_r) / det;
+    return true;
+}
+
+// The footprint test: true when r misses the fit by more than the allowed share of a row's
+// range change.
+bool OffAxis(const ColumnFit& fit, double r, const PreprocessConfig& config) {
+    return std::abs(r - fit.at_axis_m) >
+           config.column_fit_tolerance_rows * std::abs(fit.per_row_m) + config.column_fit_noise_m;
+}
+
+// The row offset where the fit meets r, (r - r_fit) g / (g^2 + noise^2) (a surface met head-on,
+// g -> 0, says nothing about the offset), within +-column_fit_reangle_rows; 0 where the surface
+// is grazed (|g| > column_fit_reangle_max_m_per_row).
+double ReangleRows(const ColumnFit& fit, double r, const PreprocessConfig& config) {
+    const double g = fit.per_row_m;
+    if (std::abs(g) > config.column_fit_reangle_max_m_per_row) return 0.0;
+    const double noise = config.column_fit_noise_m;
+    const double rows = (r - fit.at_axis_m) * g / (g * g + noise * noise);
+    return std::clamp(rows, -config.column_fit_reangle_rows, config.column_fit_reangle_rows);
 }
 
 }  // namespace
@@ -80,10 +104,35 @@ std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sen
                     }
                 }
                 if (neighbours < config.min_neighbours) continue;
-                if (config.column_fit_rows > 0 && OffAxis(image, px, py, r, config)) continue;
-                points.push_back(tabulated
-                                     ? r * directions[static_cast<size_t>(py) * image.width + px]
-                                     : sensor.PixelToPoint(px, py, r));
+                double rows_off = 0.0;
+                if (config.column_fit_rows > 0) {
+                    ColumnFit fit;
+                    if (FitColumn(image, px, py, r, config, &fit)) {
+                        if (OffAxis(fit, r, config)) continue;
+                        if (config.column_fit_reangle_rows > 0.0) {
+                            rows_off = ReangleRows(fit, r, config);
+                        }
+                    }
+                }
+                if (rows_off == 0.0) {
+                    points.push_back(
+                        tabulated ? r * directions[static_cast<size_t>(py) * image.width + px]
+                                  : sensor.PixelToPoint(px, py, r));
+                    continue;
+                }
+                // Re-angled between two rows of the table: their directions are 0.6 deg apart,
+                // so the normalised blend is the direction at py + rows_off to ~1e-7 rad.
+                const double y = py + rows_off;
+                const int y0 = static_cast<int>(std::floor(y));
+                if (!tabulated || y0 < 0 || y0 + 1 >= image.height) {
+                    points.push_back(sensor.PixelToPoint(px, y, r));
+                    continue;
+                }
+                const double f = y - y0;
+                const size_t at = static_cast<size_t>(y0) * image.width + px;
+                points.push_back(
+                    r *
+                    ((1.0 - f) * directions[at] + f * directions[at + image.width]).normalized());
             }
         }
         return points;

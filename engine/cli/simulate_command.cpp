@@ -132,8 +132,8 @@ void AddSimulateCommand(CLI::App& app, CommandList* commands) {
            [args](const std::string& text) {
                sim::SonarSimConfig& sonar = args->options.sonar;
                if (!ParseSubrays(text, &sonar.subrays_horizontal, &sonar.subrays_vertical)) {
-                   throw CLI::ValidationError("--subrays", "'" + text +
-                                                               "' must be WxH, each 1..9 (e.g. 3x5)");
+                   throw CLI::ValidationError("--subrays",
+                                              "'" + text + "' must be WxH, each 1..9 (e.g. 3x5)");
                }
            },
            "Footprint sub-rays across yaw x pitch (default 3x5; 1x1: one ray a beam, no footprint)")

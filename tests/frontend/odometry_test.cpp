@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -495,6 +498,7 @@ TEST(PreprocessTest, TheFootprintTestDropsTheEchoesFromOffTheAxis) {
     const size_t all = Preprocess(input.scan, sensor, config).size();
     EXPECT_GT(all, input.returns - 10) << "the isolated-pixel test keeps (nearly) every return";
     config.column_fit_rows = 2;
+    config.column_fit_reangle_rows = 0.0;  // the points where they were, to find them below
     const std::vector<Eigen::Vector3d> kept = Preprocess(input.scan, sensor, config);
     EXPECT_EQ(kept.size(), all - input.off_axis);
     // None of the kept points is an off-axis one: each lies on its plane or the far surface.
@@ -509,6 +513,76 @@ TEST(PreprocessTest, TheFootprintTestDropsTheEchoesFromOffTheAxis) {
     // A wide tolerance lets them through again.
     config.column_fit_tolerance_rows = 3.0;
     EXPECT_EQ(Preprocess(input.scan, sensor, config).size(), all);
+}
+
+// Re-angling puts echoes that came from a little off their beam's axis back near the surface,
+// at the pitch where their column's fit meets their range. Every echo of a slanted plane here
+// comes from up to +-0.3 rows off its axis (within the test's tolerance: all are kept); placed on
+// the axis they scatter off the plane, re-angled they scatter less. The offset is capped.
+TEST(PreprocessTest, ReanglingPutsTheEchoesFromOffTheAxisBackNearTheSurface) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Eigen::Vector3d m(1.0, 0.0, 0.9);
+    Scan scan;
+    scan.range = RangeImage(sensor.width, sensor.height);
+    std::uint64_t state = 12345;
+    for (int py = 0; py < sensor.height; ++py) {
+        for (int px = 0; px < sensor.width; ++px) {
+            state = state * 6364136223846793005ull + 1442695040888963407ull;
+            const double rows_off = 0.6 * (static_cast<double>(state >> 11) * 0x1p-53 - 0.5);
+            scan.range.at(px, py) =
+                static_cast<float>(4.0 / m.dot(sensor.Direction(px, py + rows_off)));
+        }
+    }
+    const auto rms_off_plane = [&](const PreprocessConfig& config, size_t* kept) {
+        const std::vector<Eigen::Vector3d> points = Preprocess(scan, sensor, config);
+        double sum = 0.0;
+        for (const Eigen::Vector3d& p : points) sum += std::pow((m.dot(p) - 4.0) / m.norm(), 2);
+        *kept = points.size();
+        return std::sqrt(sum / static_cast<double>(points.size()));
+    };
+    PreprocessConfig config;
+    config.column_fit_rows = 0;
+    size_t all = 0, kept = 0;
+    rms_off_plane(config, &all);
+    config.column_fit_rows = 2;
+    config.column_fit_reangle_rows = 0.0;
+    const double on_axis = rms_off_plane(config, &kept);
+    EXPECT_EQ(kept, all) << "0.3 rows is within the tolerance: every return is kept";
+    config.column_fit_reangle_rows = 0.5;
+    config.column_fit_reangle_max_m_per_row = 1.0;  // the plane's range changes 0.04-0.13 m a row
+    const double reangled = rms_off_plane(config, &kept);
+    EXPECT_EQ(kept, all);
+    config.column_fit_reangle_rows = 0.05;
+    const double capped = rms_off_plane(config, &kept);
+    EXPECT_GT(on_axis, 0.004) << "on the axis, the echoes scatter off the plane";
+    EXPECT_LT(reangled, 0.6 * on_axis);
+    EXPECT_LT(capped, on_axis);
+    EXPECT_GT(capped, reangled);
+    // Grazed surfaces are left on the axis: with no slope allowed, nothing moves.
+    config.column_fit_reangle_rows = 0.5;
+    config.column_fit_reangle_max_m_per_row = 0.0;
+    EXPECT_EQ(rms_off_plane(config, &kept), on_axis);
+    // The default limit re-angles only where the plane is seen less obliquely.
+    config.column_fit_reangle_max_m_per_row = PreprocessConfig{}.column_fit_reangle_max_m_per_row;
+    const double limited = rms_off_plane(config, &kept);
+    EXPECT_LT(limited, on_axis);
+    EXPECT_GT(limited, reangled);
+    // The direction table gives the same re-angled points (rows blended) as the sensor's angles.
+    config.column_fit_reangle_rows = 0.5;
+    config.column_fit_reangle_max_m_per_row = 1.0;
+    const std::vector<Eigen::Vector3d> from_angles = Preprocess(scan, sensor, config);
+    const std::vector<Eigen::Vector3d> from_table =
+        Preprocess(scan, sensor, PixelDirections(sensor), config);
+    ASSERT_EQ(from_table.size(), from_angles.size());
+    double worst_m = 0.0;
+    for (size_t i = 0; i < from_table.size(); ++i) {
+        worst_m = std::max(worst_m, (from_table[i] - from_angles[i]).norm());
+    }
+    EXPECT_LT(worst_m, 1e-5);
+    std::printf(
+        "rms off the plane: on the axis %.4f m, re-angled %.4f m, capped %.4f m, "
+        "limited %.4f m\n",
+        on_axis, reangled, capped, limited);
 }
 
 // Odometry takes cv_column_fit_rows when sonar-only and column_fit_rows with the VIO prior.
