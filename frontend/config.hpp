@@ -43,10 +43,12 @@ struct PreprocessConfig {
     // Re-angling (preprocess.hpp): a return the footprint test keeps is placed at the pitch
     // where its column's fit meets its range, at most column_fit_reangle_rows off its axis,
     // where the fit's range changes by at most column_fit_reangle_max_m_per_row a row (0 rows:
-    // on the axis). Sonar-only RTE, seeds 1 / 2 / 3: cavern 2.44 / 1.41 / 0.54 -> 0.47 / ... %
-    // (one ray per beam, no footprint at all: 0.53 % on seed 1). Re-angling the grazing
-    // returns too (no limit) gains as much on the cavern but tips the 700 m cave in replays
-    // (mean end tilt 0.69 -> 0.95 deg; docs/benchmarks.md, "Session 31").
+    // on the axis). Sonar-only RTE, seeds 1 / 2 / 3: cavern 2.44 / 1.41 / 0.54 -> 0.47 / 0.39 /
+    // 0.32 % (one ray per beam, no footprint at all: 0.53 % on seed 1); 700 m cave 0.85 / 0.73
+    // / 1.80 -> 0.85 / 0.75 / 0.76 %; pier and container within their spread. Re-angling the
+    // grazed returns too (no limit) gains as much on the cavern but tips the 700 m cave in
+    // replays (mean end tilt 0.69 -> 0.95 deg); the grazed ones alone give the cavern nothing
+    // (docs/benchmarks.md, "Session 31").
     double column_fit_reangle_rows = 0.3;
     double column_fit_reangle_max_m_per_row = 0.1;
 };
