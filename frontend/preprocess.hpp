@@ -1,8 +1,8 @@
 // Scan preprocessing for registration: no-return pixels dropped, ranges cropped, isolated
 // pixels removed by a range-image neighbourhood test, and (as configured) returns whose echo
-// came from off the beam's axis removed by a footprint test, the rest re-angled. The result stays dense: sonar
-// scans hold 5-12 k returns, not LiDAR's 100 k, so every surviving point is a registration
-// source point; only what enters the local map is downsampled (VoxelDownsample).
+// came from off the beam's axis removed by a footprint test, the rest re-angled. The result stays
+// dense: sonar scans hold 5-12 k returns, not LiDAR's 100 k, so every surviving point is a
+// registration source point; only what enters the local map is downsampled (VoxelDownsample).
 //
 // The footprint test. A beam is 2.4 deg tall and its pixels are 0.625 deg apart, so a column
 // samples a surface about four times per beam height. The sensor reports the strongest echo
