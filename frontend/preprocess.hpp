@@ -19,20 +19,19 @@
 // against the pixel's own range (neighbour_tolerance_m + column_fit_tolerance_ratio r |d|), so
 // on a surface met so obliquely that its range grows by more than about that per row (~0.5 m a
 // row at 10 m), an off-axis echo's far-side neighbours drop out and it is kept too. On simulated
-// cavern scans it drops ~22 % of the returns.
+// cavern scans it drops ~22 % of the returns. What it is for: sonar-only odometry tips over
+// where a view fixes the tilt poorly, and the scattered grazing points are what tips it
+// (docs/benchmarks.md, "Session 30": with one ray per beam, no footprint, cavern sonar-only RTE
+// is 0.53 % against 4.64 %).
 //
 // Re-angling (column_fit_reangle_rows > 0). A return the test keeps still came from up to 0.6
 // rows off its axis. Where the line through its neighbours' ranges meets its range, it came
-// from: t = (r - r_fit) g / (g^2 + column_fit_noise_m^2) rows off the axis (the noise term:
-// a surface met head-on, g -> 0, says nothing about t), clamped to +-column_fit_reangle_rows,
-// and the point is placed at r along the direction of row py + t. Only where
-// |g| <= column_fit_reangle_max_m_per_row: on grazed ground the range profile curves
-// (r ~ 1 / sin of the grazing angle), the straight line's r_fit is biased there by about
-// r'' x 1.25 rows^2, and re-angling by it tipped the 700 m cave (docs/benchmarks.md, "Session
-// 31"). What it is for: sonar-only odometry tips over where a
-// view fixes the tilt poorly, and the scattered grazing points are what tips it
-// (docs/benchmarks.md, "Session 30": with one ray per beam, no footprint, cavern sonar-only RTE is
-// 0.53 % against 4.64 %).
+// from: t = (r - r_fit) g / (g^2 + column_fit_noise_m^2) rows off the axis (the noise term: a
+// surface met head-on, g -> 0, says nothing about t), clamped to +-column_fit_reangle_rows, and
+// the point is placed at r along the direction of row py + t. Only where |g| <=
+// column_fit_reangle_max_m_per_row: re-angling the grazed returns too tipped the 700 m cave
+// (docs/benchmarks.md, "Session 31"; why is not settled: a line through 1 / r, which is exact
+// on a plane, tipped it as well).
 #pragma once
 
 #include <Eigen/Core>
