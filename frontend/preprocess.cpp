@@ -55,7 +55,9 @@ double ReangleRows(const ColumnFit& fit, double r, const PreprocessConfig& confi
     const double g = fit.per_row_m;
     if (std::abs(g) > config.column_fit_reangle_max_m_per_row) return 0.0;
     const double noise = config.column_fit_noise_m;
-    const double rows = (r - fit.at_axis_m) * g / (g * g + noise * noise);
+    const double denominator = g * g + noise * noise;
+    if (!(denominator > 0.0)) return 0.0;  // column_fit_noise_m 0 on a head-on surface
+    const double rows = (r - fit.at_axis_m) * g / denominator;
     return std::clamp(rows, -config.column_fit_reangle_rows, config.column_fit_reangle_rows);
 }
 

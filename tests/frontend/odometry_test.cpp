@@ -585,6 +585,32 @@ TEST(PreprocessTest, ReanglingPutsTheEchoesFromOffTheAxisBackNearTheSurface) {
         on_axis, reangled, capped, limited);
 }
 
+// A column whose range does not change (a surface met head-on, here a sphere about the sonar)
+// with column_fit_noise_m 0 says nothing about where its echoes came from: they stay on their
+// axes, finite, instead of 0 / 0.
+TEST(PreprocessTest, ReanglingLeavesAHeadOnSurfaceOnTheAxisWithoutNoise) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    Scan scan;
+    scan.range = RangeImage(sensor.width, sensor.height);
+    for (float& r : scan.range.range_m) r = 6.0f;
+    PreprocessConfig config;
+    config.column_fit_rows = 2;
+    config.column_fit_noise_m = 0.0;
+    config.column_fit_reangle_rows = 0.5;
+    for (const bool tabulated : {false, true}) {
+        const std::vector<Eigen::Vector3d> points =
+            tabulated ? Preprocess(scan, sensor, PixelDirections(sensor), config)
+                      : Preprocess(scan, sensor, config);
+        ASSERT_EQ(points.size(), scan.range.range_m.size());
+        for (size_t i = 0; i < points.size(); ++i) {
+            const int px = static_cast<int>(i % sensor.width);
+            const int py = static_cast<int>(i / sensor.width);
+            ASSERT_TRUE(points[i].allFinite()) << "pixel " << px << ", " << py;
+            ASSERT_LT((points[i] - sensor.PixelToPoint(px, py, 6.0)).norm(), 1e-9);
+        }
+    }
+}
+
 // Odometry takes cv_column_fit_rows when sonar-only and column_fit_rows with the VIO prior.
 TEST(OdometryTest, TheFootprintTestRunsWhereTheConfigSaysForEachPrior) {
     const SensorModel sensor = SensorModel::Sonar3D15Navigation();
