@@ -515,13 +515,9 @@ TEST(PreprocessTest, TheFootprintTestDropsTheEchoesFromOffTheAxis) {
     EXPECT_EQ(Preprocess(input.scan, sensor, config).size(), all);
 }
 
-// Re-angling puts echoes that came from a little off their beam's axis back near the surface,
-// at the pitch where their column's fit meets their range. Every echo of a slanted plane here
-// comes from up to +-0.3 rows off its axis (within the test's tolerance: all are kept); placed on
-// the axis they scatter off the plane, re-angled they scatter less. The offset is capped.
-TEST(PreprocessTest, ReanglingPutsTheEchoesFromOffTheAxisBackNearTheSurface) {
-    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
-    const Eigen::Vector3d m(1.0, 0.0, 0.9);
+// The plane m . p = 4 with every echo from up to +-0.3 rows off its pixel's axis (a fixed
+// pseudo-random offset per pixel).
+Scan PlaneWithScatteredEchoes(const SensorModel& sensor, const Eigen::Vector3d& m) {
     Scan scan;
     scan.range = RangeImage(sensor.width, sensor.height);
     std::uint64_t state = 12345;
@@ -533,6 +529,17 @@ TEST(PreprocessTest, ReanglingPutsTheEchoesFromOffTheAxisBackNearTheSurface) {
                 static_cast<float>(4.0 / m.dot(sensor.Direction(px, py + rows_off)));
         }
     }
+    return scan;
+}
+
+// Re-angling puts echoes that came from a little off their beam's axis back near the surface,
+// at the pitch where their column's fit meets their range. Every echo of a slanted plane here
+// comes from up to +-0.3 rows off its axis (within the test's tolerance: all are kept); placed on
+// the axis they scatter off the plane, re-angled they scatter less. The offset is capped.
+TEST(PreprocessTest, ReanglingPutsTheEchoesFromOffTheAxisBackNearTheSurface) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Eigen::Vector3d m(1.0, 0.0, 0.9);
+    const Scan scan = PlaneWithScatteredEchoes(sensor, m);
     const auto rms_off_plane = [&](const PreprocessConfig& config, size_t* kept) {
         const std::vector<Eigen::Vector3d> points = Preprocess(scan, sensor, config);
         double sum = 0.0;
@@ -609,6 +616,27 @@ TEST(PreprocessTest, ReanglingLeavesAHeadOnSurfaceOnTheAxisWithoutNoise) {
             ASSERT_LT((points[i] - sensor.PixelToPoint(px, py, 6.0)).norm(), 1e-9);
         }
     }
+}
+
+// With the defaults, a sonar-only run re-angles its returns and a VIO run places every return
+// on its axis, exactly as without the footprint test (fusion odometry is unchanged by it).
+TEST(OdometryTest, ReanglingRunsOnlyInSonarOnlyRunsByDefault) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Scan scan = PlaneWithScatteredEchoes(sensor, Eigen::Vector3d(1.0, 0.0, 0.9));
+    PreprocessConfig on_axis;
+    on_axis.column_fit_rows = 0;
+    OdometryConfig config;
+    config.prior.kind = PriorKind::kVio;
+    EXPECT_EQ(Preprocess(scan, sensor, PreprocessFor(config)), Preprocess(scan, sensor, on_axis));
+    config.prior.kind = PriorKind::kConstantVelocity;
+    const std::vector<Eigen::Vector3d> sonar_only = Preprocess(scan, sensor, PreprocessFor(config));
+    PreprocessConfig tested_on_axis = PreprocessFor(config);
+    tested_on_axis.column_fit_reangle_rows = 0.0;
+    const std::vector<Eigen::Vector3d> kept = Preprocess(scan, sensor, tested_on_axis);
+    ASSERT_EQ(sonar_only.size(), kept.size()) << "re-angling moves points, it drops none";
+    size_t moved = 0;
+    for (size_t i = 0; i < kept.size(); ++i) moved += (sonar_only[i] - kept[i]).norm() > 1e-4;
+    EXPECT_GT(moved, kept.size() / 4);
 }
 
 // Odometry takes cv_column_fit_rows when sonar-only and column_fit_rows with the VIO prior.
