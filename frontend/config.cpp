@@ -151,15 +151,18 @@ bool OdometryConfig::IsValid(std::string* why) const {
     }
     if (!(std::isfinite(p.column_fit_tolerance_rows) && p.column_fit_tolerance_rows > 0.0) ||
         !(std::isfinite(p.column_fit_noise_m) && p.column_fit_noise_m >= 0.0) ||
-        !(std::isfinite(p.column_fit_tolerance_ratio) && p.column_fit_tolerance_ratio >= 0.0) ||
-        !(std::isfinite(p.column_fit_reangle_rows) && p.column_fit_reangle_rows >= 0.0 &&
-          p.column_fit_reangle_rows <= 8.0) ||
-        !(std::isfinite(p.column_fit_reangle_max_m_per_row) &&
-          p.column_fit_reangle_max_m_per_row >= 0.0)) {
+        !(std::isfinite(p.column_fit_tolerance_ratio) && p.column_fit_tolerance_ratio >= 0.0)) {
         return Fail(why,
                     "preprocess.column_fit_tolerance_rows must be > 0, column_fit_noise_m "
-                    "and column_fit_tolerance_ratio >= 0, column_fit_reangle_rows in [0, 8], "
-                    "column_fit_reangle_max_m_per_row >= 0");
+                    "and column_fit_tolerance_ratio >= 0");
+    }
+    if (!(std::isfinite(p.column_fit_reangle_rows) && p.column_fit_reangle_rows >= 0.0 &&
+          p.column_fit_reangle_rows <= 8.0)) {
+        return Fail(why, "preprocess.column_fit_reangle_rows must be in [0, 8]");
+    }
+    if (!(std::isfinite(p.column_fit_reangle_max_m_per_row) &&
+          p.column_fit_reangle_max_m_per_row >= 0.0)) {
+        return Fail(why, "preprocess.column_fit_reangle_max_m_per_row must be >= 0");
     }
     if (!Positive(map.voxel_size_m)) return Fail(why, "map.voxel_size_m must be > 0");
     if (map.max_points_per_voxel < 1) return Fail(why, "map.max_points_per_voxel must be >= 1");

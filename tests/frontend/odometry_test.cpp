@@ -637,6 +637,19 @@ TEST(OdometryTest, ReanglingRunsOnlyInSonarOnlyRunsByDefault) {
     size_t moved = 0;
     for (size_t i = 0; i < kept.size(); ++i) moved += (sonar_only[i] - kept[i]).norm() > 1e-4;
     EXPECT_GT(moved, kept.size() / 4);
+    // Bad re-angling keys name themselves.
+    for (const double rows : {-0.1, 9.0, std::numeric_limits<double>::quiet_NaN()}) {
+        OdometryConfig bad;
+        bad.preprocess.column_fit_reangle_rows = rows;
+        std::string why;
+        EXPECT_FALSE(bad.IsValid(&why)) << rows;
+        EXPECT_NE(why.find("preprocess.column_fit_reangle_rows"), std::string::npos) << why;
+    }
+    OdometryConfig bad;
+    bad.preprocess.column_fit_reangle_max_m_per_row = -1.0;
+    std::string why;
+    EXPECT_FALSE(bad.IsValid(&why));
+    EXPECT_NE(why.find("preprocess.column_fit_reangle_max_m_per_row"), std::string::npos) << why;
 }
 
 // Odometry takes cv_column_fit_rows when sonar-only and column_fit_rows with the VIO prior.
