@@ -67,6 +67,12 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
         !(refine_max_m >= 0.0 && std::isfinite(refine_max_m))) {
         problem = "refine_max_deg and refine_max_m must be finite and not negative";
     }
+    if (!(degenerate_ratio >= 0.0 && degenerate_ratio < 1.0)) {
+        problem = "degenerate_ratio must be in [0, 1)";
+    }
+    if (!(no_gravity_degenerate_ratio >= 0.0 && no_gravity_degenerate_ratio < 1.0)) {
+        problem = "no_gravity_degenerate_ratio must be in [0, 1)";
+    }
     if (!(no_gravity_final_voxel_m >= 0.0 && std::isfinite(no_gravity_final_voxel_m))) {
         problem = "no_gravity_final_voxel_m must be finite and not negative";
     }
@@ -218,8 +224,12 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         stages.push_back(config_.no_gravity_final_voxel_m);
     }
     // One stage: `iterations` steps at `voxel_m` from T_start.
-    const auto align = [&](bool gated, const Eigen::Isometry3d& T_start, double voxel_m,
+    const double degenerate = config_.gravity_aligned_keyframes
+                                  ? config_.degenerate_ratio
+                                  : config_.no_gravity_degenerate_ratio;
+    const auto align = [&](bool gated, const Eigen::Isometry3d& T_start, size_t stage,
                            int iterations) {
+        const double voxel_m = stages[stage];
         SurfaceGate surfaces;
         std::vector<Eigen::Vector3d> aligned_normals;
         std::vector<double> aligned_view_cos;
@@ -239,7 +249,8 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         }
         const SurfelMap map =
             gated ? SurfelMap(submap, submap_from, voxel_m) : SurfelMap(submap, voxel_m);
-        return AlignPointToPlane(aligned, map, T_start, voxel_m, iterations, gravity, surfaces);
+        return AlignPointToPlane(aligned, map, T_start, voxel_m, iterations, gravity, surfaces,
+                                 degenerate);
     };
     SurfelIcpResult result;
     result.T = T_target_query_initial;
@@ -247,7 +258,7 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         // The no-gravity stage refines a converged match only: one the configured stages did
         // not settle is rejected as it was without it, at no extra cost.
         if (stage == config_.voxel_sizes_m.size() && !result.converged) break;
-        result = align(false, result.T, stages[stage], config_.max_iterations);
+        result = align(false, result.T, stage, config_.max_iterations);
         candidate.iterations += result.iterations;
     }
     const Eigen::Isometry3d T = result.T;
@@ -302,7 +313,7 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
         refined.T = T;
         for (size_t stage = 0; stage < stages.size(); ++stage) {
             if (stage == config_.voxel_sizes_m.size() && !refined.converged) break;  // as above
-            refined = align(true, refined.T, stages[stage], config_.max_iterations);
+            refined = align(true, refined.T, stage, config_.max_iterations);
             candidate.iterations += refined.iterations;
         }
         const Eigen::Isometry3d step = T.inverse() * refined.T;

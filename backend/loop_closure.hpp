@@ -112,6 +112,19 @@ struct LoopClosureConfig {
     // stage was mixed: cave700 0 -> 0 false loops, container 7 -> 5, pier 0 -> 2
     // (docs/benchmarks.md, "Session 15").
     double no_gravity_final_voxel_m = 0.125;
+    // The match's degeneracy threshold (AlignPointToPlane: a step moves only along directions
+    // whose lever-scaled eigenvalue exceeds this share of the largest), with gravity and
+    // without. Without gravity a tunnel's roll about its axis has a share of ~1e-3, and at 3e-3
+    // the match kept the roll it started from: the sonar-only odometry's, whose roll wobbles
+    // 1.9 deg rms over 10 scans (cave700_s1). Loop q529-t159 there: 6.05 deg off at 3e-3, 0.75
+    // deg at 1e-3; from the true relative pose 0.66 deg. Sonar PGO, false loops 3e-3 -> 1e-3:
+    // cave700 seeds 1-3 9 / 5 / 7 -> 4 / 6 / 6, cavern 0 / 0 / 0 -> 0 / 0 / 0, container_s1
+    // 4 -> 3; 3e-4 gave 4 / 6 / 5, 1 / 0 / 0 and 1 (docs/benchmarks.md, "Session 32"). The
+    // false loops left come from the submap: the same loops from the true submap poses are
+    // 0.1-0.5 deg off. The cost: a loop that starts at the truth and whose roll the scans pin
+    // weakly can now follow the roll off (LoopClosureTest.DetectionSkipsRecentKeyframes...).
+    double degenerate_ratio = 3e-3;
+    double no_gravity_degenerate_ratio = 1e-3;
     // Smallest over largest eigenvalue of the translation Hessian: below this the match is
     // degenerate (a featureless tunnel could slide along its axis) and is not trusted. The
     // simulated caves give ~0.01 with 2-4 cm errors: rough walls and a varying section do

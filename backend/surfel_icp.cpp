@@ -18,8 +18,6 @@ namespace {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
-constexpr double kDegenerateRatio = 0.003;  // eigenvalues below this share of the largest
-
 std::uint64_t Key(int x, int y, int z) {
     // 21 bits a coordinate, offset so negative voxels stay distinct.
     const auto part = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFF; };
@@ -241,7 +239,7 @@ bool SurfelMap::Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen:
 SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, const SurfelMap& map,
                                   const Eigen::Isometry3d& T_initial, double max_distance_m,
                                   int max_iterations, const GravityConstraint& gravity,
-                                  const SurfaceGate& surfaces) {
+                                  const SurfaceGate& surfaces, double degenerate_ratio) {
     SurfelIcpResult result;
     result.T = T_initial;
     const double kappa = 0.5 * map.voxel_m();  // Geman-McClure scale of Eq. (2)
@@ -318,7 +316,7 @@ SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, co
         const Vector6d projected = V.transpose() * (-g.cwiseQuotient(scale));
         Vector6d step = Vector6d::Zero();
         for (int k = 0; k < 6; ++k) {
-            if (lambda(k) > kDegenerateRatio * lambda(5)) step(k) = projected(k) / lambda(k);
+            if (lambda(k) > degenerate_ratio * lambda(5)) step(k) = projected(k) / lambda(k);
         }
         const Vector6d dx = (V * step).cwiseQuotient(scale);
         if (!dx.allFinite()) break;

@@ -130,6 +130,9 @@ struct GravityConstraint {
 //   -0.09 m at 70-80 deg, -0.19 m beyond. Heading up and down its 9 deg slope the two passes'
 //   seabeds then sit at different heights, and the match trades height for distance along the
 //   slope.
+// AlignPointToPlane's default degeneracy threshold (see there).
+constexpr double kDefaultDegenerateRatio = 0.003;
+
 struct SurfaceGate {
     const std::vector<Eigen::Vector3d>* source_normals = nullptr;  // one per source point
     const std::vector<double>* source_view_cos = nullptr;          // one per source point
@@ -140,10 +143,13 @@ struct SurfaceGate {
 // Aligns `source` to `map` from `T_initial`; correspondences farther than max_distance_m from
 // a surfel centroid are ignored. `gravity` (weight 0: none) adds Eq. (3); the Hessian reported
 // stays that of the points alone. `surfaces` (both vectors given, the map oriented) keeps only
-// surface-consistent pairs (SurfaceGate).
+// surface-consistent pairs (SurfaceGate). Each step moves only along the directions whose
+// eigenvalue of the lever-scaled H exceeds `degenerate_ratio` of the largest (Zhang, Kaess and
+// Singh 2016); along the others the estimate stands.
 SurfelIcpResult AlignPointToPlane(const std::vector<Eigen::Vector3d>& source, const SurfelMap& map,
                                   const Eigen::Isometry3d& T_initial, double max_distance_m,
                                   int max_iterations, const GravityConstraint& gravity = {},
-                                  const SurfaceGate& surfaces = {});
+                                  const SurfaceGate& surfaces = {},
+                                  double degenerate_ratio = kDefaultDegenerateRatio);
 
 }  // namespace sonarmap::backend

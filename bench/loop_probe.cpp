@@ -5,16 +5,22 @@
 // relative pose:
 //
 //   loop_probe DATASET RUN_DIR --query Q --target T [--windows estimate|truth|odometry]
-//              [--ranges reported|direct|truth] [--keep-materials 1,3] [--truth-materials 1]
-//              [--no-gravity] [--surfaces default|on|off] [--shift X Y Z]
+//              [--start windows|truth] [--ranges reported|direct|truth]
+//              [--keep-materials 1,3] [--truth-materials 1] [--no-gravity]
+//              [--surfaces default|on|off] [--shift X Y Z] [--submap-window W]
+//              [--degenerate-ratio R]
 //
 // Q and T are keyframe numbers (loops.csv's `query` and `target`). The keyframes' scans come
 // from DATASET, their poses from RUN_DIR/keyframes.csv (the run's final estimates),
 // groundtruth.tum (truth) or RUN_DIR/odometry.tum; the match starts from the same poses (so
 // from the true relative pose with --windows truth; --shift moves the query's side of the
 // match by X Y Z metres in the query keyframe's frame first, to see where a match lands from
-// a wrong start). --surfaces turns the surface-consistent refinement of loops
-// (refine_surfaces) on or off against the default. Ranges: as reported; only the direct pixels
+// a wrong start; --start truth starts it from the true relative pose whatever the windows'
+// poses are). --submap-window and --degenerate-ratio (both thresholds) override the pipeline's
+// loop settings. With --no-gravity the scans are preprocessed as a sonar-only run's are
+// (footprint test and re-angling, frontend::PreprocessFor). --surfaces turns the
+// surface-consistent refinement of loops (refine_surfaces) on or off against the default.
+// Ranges: as reported; only the direct pixels
 // (the labels); or each direct pixel's axis ray-cast against the truth mesh. The truth mesh's
 // triangle labels (material ids, sim/materials.hpp) pick the pixels kept (--keep-materials)
 // and, with direct ranges, those given their true range (--truth-materials).
@@ -24,7 +30,7 @@
 // The reported range minus the axis truth of the direct pixels of scans N..M-1 (every 2nd
 // column), by material and by incidence (10-degree bins): mean and rms.
 // docs/benchmarks.md, "Session 22", has both in use on the pier and the container; "Session 26"
-// uses --shift.
+// uses --shift; "Session 32" --start and --degenerate-ratio.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdint>
@@ -39,6 +45,7 @@
 #include "backend/loop_closure.hpp"
 #include "core/raycaster.hpp"
 #include "core/scan.hpp"
+#include "frontend/odometry.hpp"
 #include "frontend/preprocess.hpp"
 #include "io/csv.hpp"
 #include "io/dataset.hpp"
@@ -49,10 +56,11 @@ namespace {
 using namespace sonarmap;
 
 struct Args {
-    std::string dataset, run_dir, windows = "estimate", ranges = "reported";
+    std::string dataset, run_dir, windows = "estimate", ranges = "reported", start = "windows";
     std::string keep_materials, truth_materials, surfaces = "default";
     std::vector<double> shift;  // query-side start offset, m in the query keyframe's frame
-    int query = -1, target = -1, from = 0, to = 300;
+    int query = -1, target = -1, from = 0, to = 300, submap_window = -1;
+    double degenerate_ratio = -1.0;
     bool range_bias = false, no_gravity = false;
 };
 
@@ -146,6 +154,13 @@ int main(int argc, char** argv) {
     app.add_option("run_dir", args.run_dir, "Output folder of `sonarmap map` on it");
     app.add_option("--query", args.query, "Query keyframe (loops.csv)");
     app.add_option("--target", args.target, "Target keyframe (loops.csv)");
+    app.add_option("--start", args.start,
+                   "Match start: windows (as the poses say) or truth (the true T_t_q)")
+        ->check(CLI::IsMember({"windows", "truth"}));
+    app.add_option("--submap-window", args.submap_window,
+                   "w of the target's submap (default: the pipeline's)");
+    app.add_option("--degenerate-ratio", args.degenerate_ratio,
+                   "The match's degeneracy threshold (default: the pipeline's)");
     app.add_option("--windows", args.windows, "Keyframe poses: estimate, truth or odometry")
         ->check(CLI::IsMember({"estimate", "truth", "odometry"}));
     app.add_option("--ranges", args.ranges, "reported, direct (labels) or truth (axis ray cast)")
@@ -205,10 +220,19 @@ int main(int argc, char** argv) {
 
     backend::LoopClosureConfig config;
     config.gravity_aligned_keyframes = !args.no_gravity;
+    if (args.submap_window >= 0) config.submap_window = args.submap_window;
+    if (args.degenerate_ratio >= 0.0) {  // with gravity and without
+        config.degenerate_ratio = config.no_gravity_degenerate_ratio = args.degenerate_ratio;
+    }
     if (args.surfaces != "default") config.refine_surfaces = args.surfaces == "on";
     const int reach = std::max(config.submap_window, config.query_window_keyframes);
     const SensorModel& sensor = dataset->info().sensor;
-    const frontend::PreprocessConfig preprocess;
+    // The run's preprocessing: sonar-only (no gravity) runs use the footprint test and
+    // re-angling (frontend::PreprocessFor), fusion runs do not.
+    frontend::OdometryConfig run_config;
+    run_config.prior.kind =
+        args.no_gravity ? frontend::PriorKind::kConstantVelocity : frontend::PriorKind::kVio;
+    const frontend::PreprocessConfig preprocess = frontend::PreprocessFor(run_config);
     std::vector<frontend::Keyframe> keyframes(static_cast<size_t>(n));
     std::vector<Eigen::Isometry3d> T_world_keyframe(static_cast<size_t>(n));
     std::vector<Eigen::Isometry3d> T_true(static_cast<size_t>(n));
@@ -284,6 +308,10 @@ int main(int argc, char** argv) {
                 T_world_keyframe[k].translation() += d;
             }
         }
+    }
+    if (args.start == "truth") {  // only the start moves: the query side is q's own scan
+        T_world_keyframe[args.query] =
+            T_world_keyframe[args.target] * T_true[args.target].inverse() * T_true[args.query];
     }
     const backend::LoopCloser closer(config);
     const backend::LoopCandidate c =

@@ -193,6 +193,8 @@ const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"surface_max_incidence_deg", &LoopConfig::surface_max_incidence_deg},
     {"refine_max_deg", &LoopConfig::refine_max_deg},
     {"refine_max_m", &LoopConfig::refine_max_m},
+    {"degenerate_ratio", &LoopConfig::degenerate_ratio},
+    {"no_gravity_degenerate_ratio", &LoopConfig::no_gravity_degenerate_ratio},
 };
 const std::pair<const char*, int LoopConfig::*> kLoopIntegers[] = {
     {"min_keyframe_gap", &LoopConfig::min_keyframe_gap},

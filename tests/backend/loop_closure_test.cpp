@@ -235,6 +235,12 @@ TEST_F(LoopClosureTest, DetectionSkipsRecentKeyframesAndClosesARegionOnce) {
     config.min_keyframe_gap = 5;
     config.min_time_gap_s = 0.0;
     config.hold_lone_loops_without_gravity = false;  // judged alone (holding: the next test)
+    // This loop starts at the true pose, and two forward-looking scans 3.5 m apart pin its roll
+    // weakly: with the default threshold the match follows the roll to 2.1 deg off; at 3e-3 it
+    // keeps the start's (what the check below is about). The pipeline's starts are the
+    // sonar-only odometry's, 2-6 deg off in roll, and there the default is the better one
+    // (WithoutGravityADegenerateRollIsTurnedBack, docs/benchmarks.md "Session 32").
+    config.no_gravity_degenerate_ratio = 3e-3;
     LoopCloser closer(config);
     // Keyframe 3 has no keyframe 5 older: nothing to try.
     EXPECT_TRUE(closer.Process(keyframes, estimate, path, 3).empty());
@@ -695,6 +701,102 @@ std::pair<int, int> CompareNearest(const SurfelMap& map, const std::vector<Eigen
 // sub-millimetre steps of a converging match, and on a sparse map (points 0.2 m apart, so the
 // margins are centimetres) with queries up to 0.8 m off the walls, where a step that crosses a
 // voxel border within the margin changes which points are searched.
+// An elliptic tube along x, a ring bulge at x = 6 m pinning the axis, sampled every `step`
+// (phase: where the sampling starts, so two samplings differ).
+std::vector<Eigen::Vector3d> EllipticTube(double flattening, double step, double phase) {
+    std::vector<Eigen::Vector3d> points;
+    for (double x = phase; x < 12.0; x += step) {
+        const double bulge = 1.0 + 0.1 * std::exp(-(x - 6.0) * (x - 6.0) / 0.5);
+        for (double a = phase; a < 2.0 * M_PI; a += step / 2.0) {
+            points.emplace_back(x, 2.0 * bulge * std::cos(a),
+                                2.0 * (1.0 - flattening) * bulge * std::sin(a));
+        }
+    }
+    return points;
+}
+
+// Rolled about the tube's axis (x) by `deg`.
+Eigen::Isometry3d Rolled(double deg) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    return T;
+}
+
+double AngleDeg(const Eigen::Isometry3d& T) {
+    return Eigen::AngleAxisd(T.linear()).angle() * 180.0 / M_PI;
+}
+
+// The match steps only along directions whose lever-scaled eigenvalue exceeds the degeneracy
+// threshold. A tube flattened by a fifth pins its roll weakly (1.9e-3 of the largest): a
+// threshold above that keeps the roll the match starts with, one below it turns the roll back.
+TEST(AlignPointToPlaneTest, ADirectionBelowTheDegeneracyThresholdKeepsItsStart) {
+    const SurfelMap map(EllipticTube(0.2, 0.05, 0.0), 0.25);
+    const std::vector<Eigen::Vector3d> source = EllipticTube(0.2, 0.07, 0.013);
+    const SurfelIcpResult kept =
+        AlignPointToPlane(source, map, Rolled(4.0), 0.25, 100, {}, {}, 3e-3);
+    const SurfelIcpResult turned =
+        AlignPointToPlane(source, map, Rolled(4.0), 0.25, 100, {}, {}, 1e-3);
+    // The premise: the roll's share of the largest eigenvalue lies between the two thresholds
+    // (rotations scaled by the mean lever arm, as the match does).
+    double lever = 0.0;
+    for (const Eigen::Vector3d& p : source) lever += p.norm() / source.size();
+    Eigen::Matrix<double, 6, 1> scale;
+    scale << 1, 1, 1, lever, lever, lever;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(
+        scale.asDiagonal().inverse() * turned.hessian * scale.asDiagonal().inverse());
+    const double share = eigen.eigenvalues()(0) / eigen.eigenvalues()(5);
+    EXPECT_GT(share, 1e-3);
+    EXPECT_LT(share, 3e-3);
+    EXPECT_GT(std::abs(eigen.eigenvectors()(3, 0)), 0.99) << "the weakest direction is the roll";
+    EXPECT_NEAR(AngleDeg(kept.T), 4.0, 0.01);
+    EXPECT_LT(AngleDeg(turned.T), 0.1);
+    EXPECT_LT(turned.T.translation().norm(), 0.01);
+}
+
+// Loop verification without gravity takes no_gravity_degenerate_ratio (with gravity,
+// degenerate_ratio): a query keyframe whose estimate is rolled 4 deg about the tube is turned
+// back by the default, and kept rolled at 3e-3 (what sonar-only loops did before: cave700_s1
+// Sonar PGO, 9 of 55 accepted loops 2-6 deg off in roll; docs/benchmarks.md, "Session 32").
+TEST(LoopDegeneracyTest, WithoutGravityADegenerateRollIsTurnedBack) {
+    std::vector<frontend::Keyframe> keyframes(2);
+    for (const Eigen::Vector3d& p : EllipticTube(0.2, 0.05, 0.0)) {
+        keyframes[0].points_sonar.push_back(p.cast<float>());
+    }
+    for (const Eigen::Vector3d& p : EllipticTube(0.2, 0.07, 0.013)) {
+        keyframes[1].points_sonar.push_back(p.cast<float>());
+    }
+    const std::vector<Eigen::Isometry3d> estimate = {Eigen::Isometry3d::Identity(), Rolled(4.0)};
+    LoopClosureConfig config;  // gravity_aligned_keyframes false: sonar-only keyframes
+    config.min_keyframe_gap = 1;
+    config.submap_window = 0;
+    config.query_window_keyframes = 0;
+    std::string why;
+    ASSERT_TRUE(config.IsValid(&why)) << why;
+    const LoopCandidate turned = LoopCloser(config).Verify(keyframes, estimate, 10.0, 1, 0);
+    LoopClosureConfig frozen = config;
+    frozen.no_gravity_degenerate_ratio = 3e-3;
+    const LoopCandidate kept = LoopCloser(frozen).Verify(keyframes, estimate, 10.0, 1, 0);
+    EXPECT_TRUE(turned.accepted) << turned.reason;
+    EXPECT_LT(AngleDeg(turned.T_target_query), 0.1);
+    EXPECT_NEAR(AngleDeg(kept.T_target_query), 4.0, 0.01);
+    // degenerate_ratio is the threshold with gravity only.
+    LoopClosureConfig other = config;
+    other.degenerate_ratio = 0.5;
+    const LoopCandidate same = LoopCloser(other).Verify(keyframes, estimate, 10.0, 1, 0);
+    EXPECT_TRUE(same.T_target_query.isApprox(turned.T_target_query, 0.0));
+    // Bad thresholds are named.
+    for (const double bad : {-1e-3, 1.0, std::numeric_limits<double>::quiet_NaN()}) {
+        LoopClosureConfig broken = config;
+        broken.no_gravity_degenerate_ratio = bad;
+        EXPECT_FALSE(broken.IsValid(&why));
+        EXPECT_NE(why.find("no_gravity_degenerate_ratio"), std::string::npos) << why;
+        broken = config;
+        broken.degenerate_ratio = bad;
+        EXPECT_FALSE(broken.IsValid(&why));
+        EXPECT_NE(why.find("degenerate_ratio"), std::string::npos) << why;
+    }
+}
+
 TEST(SurfelMapTest, PrunedAndRememberedSearchesGiveTheNearestPoint) {
     std::mt19937 random(5);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);

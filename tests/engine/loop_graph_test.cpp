@@ -591,6 +591,8 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
                  "query_window_keyframes must be at least 0 and below min_keyframe_gap");
     expect_error("query_voxel.yaml", "loop_closure: {query_voxel_m: -0.1}\n",
                  "query_voxel_m must be finite and not negative");
+    expect_error("degenerate.yaml", "loop_closure: {no_gravity_degenerate_ratio: 1.5}\n",
+                 "no_gravity_degenerate_ratio must be in [0, 1)");
 }
 
 // report.json's "config.graph" (GraphConfigJson) is a graph config: each key, changed on its
@@ -617,7 +619,7 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
     for (const auto& [key, value] : defaults["loop_closure"].items()) {
         keys.emplace_back("loop_closure", key);
     }
-    EXPECT_EQ(keys.size(), 20u + 34u) << "every graph and loop closure setting is reported";
+    EXPECT_EQ(keys.size(), 20u + 36u) << "every graph and loop closure setting is reported";
     for (const auto& [section, key] : keys) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
