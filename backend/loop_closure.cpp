@@ -223,10 +223,11 @@ LoopCandidate LoopCloser::Verify(const std::vector<frontend::Keyframe>& keyframe
     if (!config_.gravity_aligned_keyframes && config_.no_gravity_final_voxel_m > 0.0) {
         stages.push_back(config_.no_gravity_final_voxel_m);
     }
-    // One stage: `iterations` steps at `voxel_m` from T_start.
+    // The degeneracy threshold of every stage (LoopClosureConfig::degenerate_ratio).
     const double degenerate = config_.gravity_aligned_keyframes
                                   ? config_.degenerate_ratio
                                   : config_.no_gravity_degenerate_ratio;
+    // One stage: `iterations` steps at stages[stage] from T_start.
     const auto align = [&](bool gated, const Eigen::Isometry3d& T_start, size_t stage,
                            int iterations) {
         const double voxel_m = stages[stage];

@@ -130,15 +130,15 @@ struct GravityConstraint {
 //   -0.09 m at 70-80 deg, -0.19 m beyond. Heading up and down its 9 deg slope the two passes'
 //   seabeds then sit at different heights, and the match trades height for distance along the
 //   slope.
-// AlignPointToPlane's default degeneracy threshold (see there).
-constexpr double kDefaultDegenerateRatio = 0.003;
-
 struct SurfaceGate {
     const std::vector<Eigen::Vector3d>* source_normals = nullptr;  // one per source point
     const std::vector<double>* source_view_cos = nullptr;          // one per source point
     double min_normal_cos = 0.5;
     double min_view_cos = 0.0;
 };
+
+// AlignPointToPlane's default degeneracy threshold (see there).
+constexpr double kDefaultDegenerateRatio = 0.003;
 
 // Aligns `source` to `map` from `T_initial`; correspondences farther than max_distance_m from
 // a surfel centroid are ignored. `gravity` (weight 0: none) adds Eq. (3); the Hessian reported

@@ -203,6 +203,25 @@ int main(int argc, char** argv) {
         return Fail(InvalidArgument("--truth-materials goes with --ranges direct"));
     }
 
+    if (args.start == "truth" && !args.no_gravity) {
+        // With gravity the query side is a window of keyframes placed from q's pose.
+        return Fail(InvalidArgument("--start truth goes with --no-gravity"));
+    }
+    backend::LoopClosureConfig config;
+    config.gravity_aligned_keyframes = !args.no_gravity;
+    if (args.submap_window >= 0) config.submap_window = args.submap_window;
+    if (args.degenerate_ratio >= 0.0) {  // with gravity and without
+        config.degenerate_ratio = config.no_gravity_degenerate_ratio = args.degenerate_ratio;
+    }
+    if (args.surfaces != "default") config.refine_surfaces = args.surfaces == "on";
+    std::string why;
+    if (!config.IsValid(&why)) return Fail(InvalidArgument("loop settings: " + why));
+    if (config.submap_window >= config.min_keyframe_gap) {
+        return Fail(
+            InvalidArgument("--submap-window must be below the pipeline's min_keyframe_gap (" +
+                            std::to_string(config.min_keyframe_gap) + ")"));
+    }
+
     // The keyframes: scan index and estimate from keyframes.csv (qx qy qz qw).
     const std::string keyframes_path = args.run_dir + "/keyframes.csv";
     const Result<io::CsvTable> table = io::CsvTable::Read(
@@ -218,13 +237,6 @@ int main(int argc, char** argv) {
     if (args.windows == "odometry") odometry = io::ReadTum(args.run_dir + "/odometry.tum");
     if (!odometry.ok()) return Fail(odometry.status());
 
-    backend::LoopClosureConfig config;
-    config.gravity_aligned_keyframes = !args.no_gravity;
-    if (args.submap_window >= 0) config.submap_window = args.submap_window;
-    if (args.degenerate_ratio >= 0.0) {  // with gravity and without
-        config.degenerate_ratio = config.no_gravity_degenerate_ratio = args.degenerate_ratio;
-    }
-    if (args.surfaces != "default") config.refine_surfaces = args.surfaces == "on";
     const int reach = std::max(config.submap_window, config.query_window_keyframes);
     const SensorModel& sensor = dataset->info().sensor;
     // The run's preprocessing: sonar-only (no gravity) runs use the footprint test and

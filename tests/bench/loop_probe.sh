@@ -28,5 +28,11 @@ expect_error "keyframes.csv" "$work/pier" "$work/no_run" --query 1 --target 0
 expect_error "not an id" "$work/pier" "$work/no_run" --query 1 --target 0 --keep-materials 1,x
 expect_error "goes with --ranges direct" "$work/pier" "$work/no_run" --query 1 --target 0 \
     --truth-materials 1
+expect_error "goes with --no-gravity" "$work/pier" "$work/no_run" --query 1 --target 0 \
+    --start truth
+expect_error "no_gravity_degenerate_ratio must be in" "$work/pier" "$work/no_run" --query 1 \
+    --target 0 --no-gravity --degenerate-ratio 1.5
+expect_error "below the pipeline's min_keyframe_gap" "$work/pier" "$work/no_run" --query 1 \
+    --target 0 --no-gravity --submap-window 40
 rm -rf "$work"
 echo "loop_probe: ok"
