@@ -203,6 +203,12 @@ int main(int argc, char** argv) {
         return Fail(InvalidArgument("--truth-materials goes with --ranges direct"));
     }
 
+    if (app.count("--submap-window") > 0 && args.submap_window < 0) {
+        return Fail(InvalidArgument("--submap-window must not be negative"));
+    }
+    if (app.count("--degenerate-ratio") > 0 && !(args.degenerate_ratio >= 0.0)) {
+        return Fail(InvalidArgument("--degenerate-ratio must not be negative"));
+    }
     if (args.start == "truth" && !args.no_gravity) {
         // With gravity the query side is a window of keyframes placed from q's pose.
         return Fail(InvalidArgument("--start truth goes with --no-gravity"));
@@ -216,11 +222,6 @@ int main(int argc, char** argv) {
     if (args.surfaces != "default") config.refine_surfaces = args.surfaces == "on";
     std::string why;
     if (!config.IsValid(&why)) return Fail(InvalidArgument("loop settings: " + why));
-    if (config.submap_window >= config.min_keyframe_gap) {
-        return Fail(
-            InvalidArgument("--submap-window must be below the pipeline's min_keyframe_gap (" +
-                            std::to_string(config.min_keyframe_gap) + ")"));
-    }
 
     // The keyframes: scan index and estimate from keyframes.csv (qx qy qz qw).
     const std::string keyframes_path = args.run_dir + "/keyframes.csv";

@@ -779,11 +779,20 @@ TEST(LoopDegeneracyTest, WithoutGravityADegenerateRollIsTurnedBack) {
     EXPECT_TRUE(turned.accepted) << turned.reason;
     EXPECT_LT(AngleDeg(turned.T_target_query), 0.1);
     EXPECT_NEAR(AngleDeg(kept.T_target_query), 4.0, 0.01);
-    // degenerate_ratio is the threshold with gravity only.
+    // degenerate_ratio is the threshold with gravity only, no_gravity_degenerate_ratio without.
     LoopClosureConfig other = config;
     other.degenerate_ratio = 0.5;
     const LoopCandidate same = LoopCloser(other).Verify(keyframes, estimate, 10.0, 1, 0);
     EXPECT_TRUE(same.T_target_query.isApprox(turned.T_target_query, 0.0));
+    LoopClosureConfig gravity = config;
+    gravity.gravity_aligned_keyframes = true;
+    const LoopCandidate with_gravity = LoopCloser(gravity).Verify(keyframes, estimate, 10.0, 1, 0);
+    gravity.no_gravity_degenerate_ratio = 0.5;
+    const LoopCandidate unmoved = LoopCloser(gravity).Verify(keyframes, estimate, 10.0, 1, 0);
+    EXPECT_TRUE(unmoved.T_target_query.isApprox(with_gravity.T_target_query, 0.0));
+    gravity.degenerate_ratio = 0.5;  // above every direction but the strongest: little moves
+    const LoopCandidate moved = LoopCloser(gravity).Verify(keyframes, estimate, 10.0, 1, 0);
+    EXPECT_FALSE(moved.T_target_query.isApprox(with_gravity.T_target_query, 1e-9));
     // Bad thresholds are named.
     for (const double bad : {-1e-3, 1.0, std::numeric_limits<double>::quiet_NaN()}) {
         LoopClosureConfig broken = config;
@@ -793,7 +802,7 @@ TEST(LoopDegeneracyTest, WithoutGravityADegenerateRollIsTurnedBack) {
         broken = config;
         broken.degenerate_ratio = bad;
         EXPECT_FALSE(broken.IsValid(&why));
-        EXPECT_NE(why.find("degenerate_ratio"), std::string::npos) << why;
+        EXPECT_EQ(why.rfind("degenerate_ratio", 0), 0u) << why;
     }
 }
 

@@ -32,7 +32,8 @@ expect_error "goes with --no-gravity" "$work/pier" "$work/no_run" --query 1 --ta
     --start truth
 expect_error "no_gravity_degenerate_ratio must be in" "$work/pier" "$work/no_run" --query 1 \
     --target 0 --no-gravity --degenerate-ratio 1.5
-expect_error "below the pipeline's min_keyframe_gap" "$work/pier" "$work/no_run" --query 1 \
-    --target 0 --no-gravity --submap-window 40
+expect_error "submap-window" "$work/pier" "$work/no_run" --query 1 --target 0 --submap-window -2
+expect_error "degenerate-ratio" "$work/pier" "$work/no_run" --query 1 --target 0 \
+    --degenerate-ratio -0.5
 rm -rf "$work"
 echo "loop_probe: ok"
