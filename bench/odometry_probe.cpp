@@ -142,8 +142,8 @@ ReplayEnd ReplayOnce(const Probe& probe, frontend::VoxelHashMap map,
     Eigen::Isometry3d previous = truth[0], last = truth[1];
     ReplayEnd out;
     for (size_t i = 2; i < points.size(); ++i) {
-        const Eigen::Isometry3d T_pred =
-            frontend::ConstantVelocityPrediction(previous, last, prior.cv_tilt_rate_damping);
+        const Eigen::Isometry3d T_pred = frontend::ConstantVelocityPrediction(
+            previous, last, prior.cv_tilt_rate_damping, prior.cv_roll_rate_damping);
         frontend::RegistrationAiding aiding;
         if (prior.cv_translation_weight > 0.0 || prior.cv_rotation_weight > 0.0) {
             aiding.motion = frontend::MotionPriorObservation{T_pred, prior.cv_translation_weight,

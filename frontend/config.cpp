@@ -97,6 +97,7 @@ const std::map<std::string, Key>& Keys() {
         SONARMAP_KEY(prior, cv_translation_weight, double),
         SONARMAP_KEY(prior, cv_rotation_weight, double),
         SONARMAP_KEY(prior, cv_tilt_rate_damping, double),
+        SONARMAP_KEY(prior, cv_roll_rate_damping, double),
         SONARMAP_KEY(prior, vio_startup_scans, int),
         SONARMAP_KEY(prior, gyro_in_vio_gaps, bool),
         SONARMAP_KEY(prior, gyro_without_vio, bool),
@@ -212,6 +213,9 @@ bool OdometryConfig::IsValid(std::string* why) const {
     }
     if (!(prior.cv_tilt_rate_damping >= 0.0 && prior.cv_tilt_rate_damping <= 1.0)) {
         return Fail(why, "prior.cv_tilt_rate_damping must be from 0 to 1");
+    }
+    if (!(prior.cv_roll_rate_damping >= 0.0 && prior.cv_roll_rate_damping <= 1.0)) {
+        return Fail(why, "prior.cv_roll_rate_damping must be from 0 to 1");
     }
     if (prior.vio_startup_scans < 0) return Fail(why, "prior.vio_startup_scans must be >= 0");
     if (!(std::isfinite(prior.vio_scale_window_m) && prior.vio_scale_window_m >= 0.0)) {

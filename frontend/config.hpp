@@ -183,6 +183,17 @@ struct MotionPriorConfig {
     // is the better guess. 0.5 was worse than both on the cave (docs/benchmarks.md, "Session
     // 10"). Off by default; for a sonar mounted near level (x and y are roll and pitch).
     double cv_tilt_rate_damping = 0.0;
+    // Eq. (8c): the share of the last roll rate about the boresight (sonar x) that the
+    // constant-velocity prediction drops, 0 to 1, on top of cv_tilt_rate_damping. It keeps the
+    // pitch rate, and with a pitched-down sonar drops only the boresight's share of a turn.
+    // Sonar-only RTE, seeds 1-3, 0 -> 0.5: 700 m cave 0.85 / 0.75 / 0.76 -> 0.77 / 0.77 /
+    // 0.65 %, 300 m cave 0.75 / 1.80 / 3.05 -> 0.75 / 1.23 / 0.65 %, cavern 0.47 / 0.39 / 0.32
+    // -> 0.47 / 0.37 / 0.27 %, pier 7.68 / 2.82 / 4.11 -> 5.25 / 3.34 / 6.21 %, container
+    // 7.18 / 9.31 / 9.06 -> 6.49 / 10.22 / 8.82 %; the 700 m cave's roll error over 10 scans
+    // 1.92 -> 1.28 deg rms (docs/benchmarks.md, "Session 33"). 1 was worse on the cavern
+    // (0.47 -> 0.71 %). Fusion runs take a gap's rotation from the gyro (gyro_in_vio_gaps),
+    // so this reaches them only without one.
+    double cv_roll_rate_damping = 0.5;
     // The first this many scans of a run whose prediction comes from the VIO take that
     // prediction as their pose, unregistered; the local map is built from them (0: off).
     // Against a map of one or two scans the ICP snaps each scan onto the last one's sampling

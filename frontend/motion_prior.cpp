@@ -8,12 +8,13 @@ namespace sonarmap::frontend {
 
 Eigen::Isometry3d ConstantVelocityPrediction(const Eigen::Isometry3d& T_world_sonar_nm2,
                                              const Eigen::Isometry3d& T_world_sonar_nm1,
-                                             double tilt_rate_damping) {
+                                             double tilt_rate_damping, double roll_rate_damping) {
     Eigen::Isometry3d increment = T_world_sonar_nm2.inverse() * T_world_sonar_nm1;  // Eq. (8)
-    if (tilt_rate_damping > 0.0) {                                                  // Eq. (8b)
+    if (tilt_rate_damping > 0.0 || roll_rate_damping > 0.0) {  // Eqs. (8b), (8c)
         const Eigen::AngleAxisd turn(increment.linear());
         Eigen::Vector3d w = turn.angle() * turn.axis();
         w.head<2>() *= 1.0 - tilt_rate_damping;
+        w.x() *= 1.0 - roll_rate_damping;
         const double angle = w.norm();
         increment.linear() = angle > 0.0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
                                          : Eigen::Matrix3d::Identity();

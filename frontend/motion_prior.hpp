@@ -7,7 +7,14 @@
 // sonar) and d = cv_tilt_rate_damping, the predicted increment turns by
 // ((1 - d) w_x, (1 - d) w_y, w_z) and moves by the same translation.                      (8b)
 // d = 1 predicts no roll or pitch rate: the vehicle holds its tilt, as a trimmed ROV or diver
-// does, while its heading rate carries on.
+// does, while its heading rate carries on. The roll about the boresight alone may be damped
+// too, d_r = cv_roll_rate_damping, on top of (8b):
+//   the increment turns by ((1 - d_r)(1 - d) w_x, (1 - d) w_y, w_z).                    (8c)
+// Roll about the boresight is what a tunnel's walls fix worst (a near-circular section is a
+// near-symmetry), so that is where ICP leaves most of a scan's error, and Eq. (8) carries it
+// into the next prediction as a roll rate. Unlike (8b), (8c) keeps the pitch rate, and with a
+// sonar pitched down by tau it takes only the sin(tau) share of a heading rate that lies along
+// the boresight (0.34 at the pier's and container's 20 deg), not the pitch part as well.
 // Visual-inertial: the camera's VIO gives T_odom_camera(t); conjugated by the extrinsic
 //   sT(t) = T_sonar_camera T_odom_camera(t) T_sonar_camera^-1                             (9)
 // its increment sT(t_{n-1})^-1 sT(t_n) = T_sonar_camera T_c(n-1)_c(n) T_camera_sonar is the
@@ -39,10 +46,12 @@
 
 namespace sonarmap::frontend {
 
-// Eq. (8), with Eq. (8b)'s tilt-rate damping d in [0, 1] (0: plain constant velocity).
+// Eq. (8), with Eq. (8b)'s tilt-rate damping d and Eq. (8c)'s roll-rate damping d_r, both in
+// [0, 1] (0: plain constant velocity).
 Eigen::Isometry3d ConstantVelocityPrediction(const Eigen::Isometry3d& T_world_sonar_nm2,
                                              const Eigen::Isometry3d& T_world_sonar_nm1,
-                                             double tilt_rate_damping = 0.0);
+                                             double tilt_rate_damping = 0.0,
+                                             double roll_rate_damping = 0.0);
 
 // Eq. (10b, 10c): the correction c of the VIO's translations.
 class VioScaleCorrection {

@@ -76,7 +76,8 @@ Eigen::Isometry3d Odometry::Predict(const std::optional<Eigen::Isometry3d>& vio_
         return poses_.back() * increment;
     }
     return ConstantVelocityPrediction(poses_[poses_.size() - 2], poses_.back(),
-                                      config_.prior.cv_tilt_rate_damping);  // Eq. (8), (8b)
+                                      config_.prior.cv_tilt_rate_damping,
+                                      config_.prior.cv_roll_rate_damping);  // Eqs. (8)-(8c)
 }
 
 Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aiding) {

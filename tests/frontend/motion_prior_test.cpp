@@ -67,6 +67,29 @@ TEST(MotionPriorTest, TiltRateDampingDropsRollAndPitchRateButKeepsTheTurn) {
     EXPECT_LT(PoseDifference(ConstantVelocityPrediction(a, a, 1.0), a), 1e-15);
 }
 
+// Eq. (8c): the roll damping scales the roll rate about the boresight (sonar x) alone, on top
+// of Eq. (8b), in the sonar's frame wherever the sonar points.
+TEST(MotionPriorTest, RollRateDampingDropsTheRollAboutTheBoresightOnly) {
+    const Eigen::Isometry3d a = SonarPose(3.7);
+    ASSERT_GT(Eigen::AngleAxisd(a.rotation()).angle(), 0.1);  // not the world's axes
+    const Eigen::Vector3d w(0.02, -0.03, 0.08);               // rad a scan: roll, pitch, heading
+    Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+    step.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    step.translation() = Eigen::Vector3d(0.1, 0.02, -0.01);
+    const Eigen::Isometry3d b = a * step;
+    const auto increment_rate = [&](double tilt, double roll) {
+        const Eigen::Isometry3d increment =
+            b.inverse() * ConstantVelocityPrediction(a, b, tilt, roll);
+        EXPECT_LT((increment.translation() - step.translation()).norm(), 1e-12) << tilt << roll;
+        const Eigen::AngleAxisd turn(increment.linear());
+        return Eigen::Vector3d(turn.angle() * turn.axis());
+    };
+    EXPECT_LT((increment_rate(0.0, 0.0) - w).norm(), 1e-12);
+    EXPECT_LT((increment_rate(0.0, 0.5) - Eigen::Vector3d(0.01, -0.03, 0.08)).norm(), 1e-12);
+    EXPECT_LT((increment_rate(0.0, 1.0) - Eigen::Vector3d(0.0, -0.03, 0.08)).norm(), 1e-12);
+    EXPECT_LT((increment_rate(0.5, 0.5) - Eigen::Vector3d(0.005, -0.015, 0.08)).norm(), 1e-12);
+}
+
 TEST(MotionPriorTest, VioIncrementIsTheSonarMotionUnderANonIdentityExtrinsic) {
     const Eigen::Isometry3d T_sonar_camera = sim::DefaultSonarCamera();
     ASSERT_GT(Eigen::AngleAxisd(T_sonar_camera.rotation()).angle(), 0.5);

@@ -906,6 +906,10 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
         damped.prior.cv_tilt_rate_damping = damping;
         EXPECT_FALSE(damped.IsValid(&why)) << damping;
         EXPECT_NE(why.find("cv_tilt_rate_damping"), std::string::npos);
+        OdometryConfig roll;
+        roll.prior.cv_roll_rate_damping = damping;
+        EXPECT_FALSE(roll.IsValid(&why)) << damping;
+        EXPECT_NE(why.find("cv_roll_rate_damping"), std::string::npos);
     }
     for (const char* text : {"{[1, 2]: 3}\n", "prior: {[a]: 1}\n"}) {  // keys that are lists
         const auto complex = load("complex.yaml", text);
@@ -930,6 +934,10 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
     const auto tilt = load("tilt.yaml", "prior:\n  cv_tilt_rate_damping: 1\n");
     ASSERT_TRUE(tilt.ok()) << tilt.status().ToString();
     EXPECT_DOUBLE_EQ(tilt->prior.cv_tilt_rate_damping, 1.0);
+    const auto roll = load("roll.yaml", "prior:\n  cv_roll_rate_damping: 0\n");
+    ASSERT_TRUE(roll.ok()) << roll.status().ToString();
+    EXPECT_DOUBLE_EQ(roll->prior.cv_roll_rate_damping, 0.0);
+    EXPECT_DOUBLE_EQ(OdometryConfig{}.prior.cv_roll_rate_damping, 0.5);  // config.hpp's default
     const auto level = load("level.yaml",
                             "depth:\n  level_gain: 0.25\n  level_window_m: 12\n"
                             "  level_every_scans: 4\n  level_min_lever_m: 1.5\n");
