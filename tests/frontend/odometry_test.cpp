@@ -711,6 +711,38 @@ Scan EmptyScanAt5Hz(const SensorModel& sensor, int i) {
     return scan;
 }
 
+// A scan without an aid is predicted by Eq. (8) with Eq. (8c)'s roll-rate damping: the VIO
+// turned the last step by w about the sonar's (x, y, z), and a gap scan without a gyro turns
+// by ((1 - d_r) w_x, w_y, w_z), the default d_r and 0 alike.
+TEST(OdometryTest, AGapScanIsPredictedWithTheRollRateDamped) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Eigen::Vector3d w(0.02, -0.01, 0.03);  // rad a scan
+    Eigen::Isometry3d increment = Eigen::Isometry3d::Identity();
+    increment.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    increment.translation() = Eigen::Vector3d(0.1, 0.0, 0.0);
+    for (const double damping : {OdometryConfig{}.prior.cv_roll_rate_damping, 0.0}) {
+        OdometryConfig config;
+        config.prior.kind = PriorKind::kVio;
+        config.use_sonar = false;  // the pose is the prediction
+        config.prior.cv_roll_rate_damping = damping;
+        Odometry odometry(config, sensor);
+        std::vector<Eigen::Isometry3d> poses;
+        for (int i = 0; i < 3; ++i) {
+            ScanAiding aiding;
+            if (i < 2) aiding.vio_increment = increment;
+            const Result<OdometryStep> step = odometry.Register(EmptyScanAt5Hz(sensor, i), aiding);
+            ASSERT_TRUE(step.ok()) << step.status().ToString();
+            EXPECT_EQ(step->fallback, i == 2) << i;
+            poses.push_back(step->T_world_sonar);
+        }
+        const Eigen::AngleAxisd turn((poses[1].inverse() * poses[2]).linear());
+        const Eigen::Vector3d predicted = turn.angle() * turn.axis();
+        EXPECT_LT((predicted - Eigen::Vector3d((1.0 - damping) * w.x(), w.y(), w.z())).norm(), 1e-9)
+            << "d_r " << damping << ": " << predicted.transpose();
+    }
+    EXPECT_GT(OdometryConfig{}.prior.cv_roll_rate_damping, 0.0);
+}
+
 // Each keyframe counts the scans since the previous one that no aid measured: here the VIO
 // prior is selected, every odd scan has no increment (a tracking gap: constant velocity), and
 // keyframes come every 0.6 s.
