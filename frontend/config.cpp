@@ -99,6 +99,8 @@ const std::map<std::string, Key>& Keys() {
         SONARMAP_KEY(prior, cv_tilt_rate_damping, double),
         SONARMAP_KEY(prior, cv_roll_rate_damping, double),
         SONARMAP_KEY(prior, vio_startup_scans, int),
+        SONARMAP_KEY(prior, vio_startup_rotation_scans, int),
+        SONARMAP_KEY(prior, vio_startup_rotation_weight, double),
         SONARMAP_KEY(prior, gyro_in_vio_gaps, bool),
         SONARMAP_KEY(prior, gyro_without_vio, bool),
         SONARMAP_KEY(prior, gyro_rotation_weight, double),
@@ -218,6 +220,9 @@ bool OdometryConfig::IsValid(std::string* why) const {
         return Fail(why, "prior.cv_roll_rate_damping must be from 0 to 1");
     }
     if (prior.vio_startup_scans < 0) return Fail(why, "prior.vio_startup_scans must be >= 0");
+    if (prior.vio_startup_rotation_scans < 0) {
+        return Fail(why, "prior.vio_startup_rotation_scans must be >= 0 (0: off)");
+    }
     if (!(std::isfinite(prior.vio_scale_window_m) && prior.vio_scale_window_m >= 0.0)) {
         return Fail(why, "prior.vio_scale_window_m must be >= 0 (0: off)");
     }
@@ -229,7 +234,8 @@ bool OdometryConfig::IsValid(std::string* why) const {
     }
     for (const double weight :
          {prior.gravity_weight, prior.vio_translation_weight, prior.vio_rotation_weight,
-          prior.cv_translation_weight, prior.cv_rotation_weight, prior.gyro_rotation_weight}) {
+          prior.vio_startup_rotation_weight, prior.cv_translation_weight, prior.cv_rotation_weight,
+          prior.gyro_rotation_weight}) {
         if (!(std::isfinite(weight) && weight >= 0.0)) {
             return Fail(why,
                         "prior weights (gravity_weight, *_translation_weight, "

@@ -222,6 +222,71 @@ TEST_F(OdometryRunTest, VioStartupScansFollowTheVioUnregistered) {
     EXPECT_NE(why.find("prior.vio_startup_scans"), std::string::npos) << why;
 }
 
+// prior.vio_startup_rotation_scans / _weight: over a run's first scans the VIO's rotation holds
+// the registration with the start-up weight, and after them with vio_rotation_weight. The VIO
+// here turns 0.5 deg a scan more than the truth: with a start-up weight far above the scan's
+// own evidence the first scans turn as the VIO does; with the start-up off, or after it, the
+// registration takes most of the extra turn back out.
+TEST_F(OdometryRunTest, TheFirstScansHoldTheVioRotationWithTheStartupWeight) {
+    const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+    const Result<Trajectory> truth = dataset->LoadGroundTruth();
+    ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+    const double extra_rad = 0.5 * M_PI / 180.0;
+    const Eigen::Isometry3d extra_turn(Eigen::AngleAxisd(extra_rad, Eigen::Vector3d::UnitZ()));
+    constexpr int kStartup = 4;
+    for (const int startup : {0, kStartup}) {
+        OdometryConfig config;
+        config.prior.kind = PriorKind::kVio;
+        config.prior.vio_startup_rotation_scans = startup;
+        config.prior.vio_startup_rotation_weight = 1e12;
+        Odometry odometry(config, dataset->info().sensor);
+        std::optional<Eigen::Isometry3d> previous_truth;
+        Eigen::Isometry3d previous_pose = Eigen::Isometry3d::Identity();
+        for (size_t i = 0; i < 8; ++i) {
+            const Result<Scan> scan = dataset->LoadScan(i);
+            ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+            const std::optional<Eigen::Isometry3d> pose = truth->Interpolate(scan->stamp_s, 0.1);
+            ASSERT_TRUE(pose.has_value()) << i;
+            ScanAiding aiding;
+            if (previous_truth) {
+                aiding.vio_increment = previous_truth->inverse() * *pose * extra_turn;
+            }
+            previous_truth = pose;
+            const Result<OdometryStep> step = odometry.Register(*scan, aiding);
+            ASSERT_TRUE(step.ok()) << step.status().ToString();
+            if (i == 0) {
+                previous_pose = step->T_world_sonar;
+                continue;
+            }
+            ASSERT_TRUE(step->registered) << startup << " " << i;
+            // The registered turn against the VIO's, both from the previous pose.
+            const Eigen::Matrix3d vio_turn = aiding.vio_increment->linear();
+            const Eigen::Matrix3d turn =
+                previous_pose.linear().transpose() * step->T_world_sonar.linear();
+            const double off_rad = Eigen::AngleAxisd(vio_turn.transpose() * turn).angle();
+            if (static_cast<int>(i) < startup) {
+                EXPECT_LT(off_rad, 0.02 * extra_rad) << "held to the VIO " << i;
+            } else {
+                EXPECT_GT(off_rad, 0.5 * extra_rad)
+                    << "the scan's own turn " << startup << " " << i;
+            }
+            previous_pose = step->T_world_sonar;
+        }
+    }
+    for (const auto& [scans, weight] :
+         {std::pair<int, double>{-1, 1e5}, {150, -1.0}, {150, std::nan("")}}) {
+        OdometryConfig bad;
+        bad.prior.vio_startup_rotation_scans = scans;
+        bad.prior.vio_startup_rotation_weight = weight;
+        std::string why;
+        EXPECT_FALSE(bad.IsValid(&why)) << scans << " " << weight;
+        EXPECT_NE(why.find(scans < 0 ? "prior.vio_startup_rotation_scans" : "prior weights"),
+                  std::string::npos)
+            << why;
+    }
+}
+
 // Eq. (10b, 10c) on the cave run: a VIO whose translations are 5 % long (the true increments,
 // their translations stretched). The registration removes most of that from each scan, but not
 // all of it. The learnt correction approaches 1 / 1.05, and once it has (the run's second half,
@@ -970,6 +1035,14 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
     ASSERT_TRUE(roll.ok()) << roll.status().ToString();
     EXPECT_DOUBLE_EQ(roll->prior.cv_roll_rate_damping, 0.0);
     EXPECT_DOUBLE_EQ(OdometryConfig{}.prior.cv_roll_rate_damping, 0.5);  // config.hpp's default
+    const auto startup =
+        load("startup.yaml",
+             "prior:\n  vio_startup_rotation_scans: 20\n  vio_startup_rotation_weight: 3e5\n");
+    ASSERT_TRUE(startup.ok()) << startup.status().ToString();
+    EXPECT_EQ(startup->prior.vio_startup_rotation_scans, 20);
+    EXPECT_DOUBLE_EQ(startup->prior.vio_startup_rotation_weight, 3e5);
+    EXPECT_EQ(OdometryConfig{}.prior.vio_startup_rotation_scans, 150);  // config.hpp's defaults
+    EXPECT_DOUBLE_EQ(OdometryConfig{}.prior.vio_startup_rotation_weight, 1e5);
     const auto level = load("level.yaml",
                             "depth:\n  level_gain: 0.25\n  level_window_m: 12\n"
                             "  level_every_scans: 4\n  level_min_lever_m: 1.5\n");
