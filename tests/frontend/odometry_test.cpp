@@ -15,6 +15,7 @@
 #include <string>
 #include <utility>
 #include <variant>
+#include <vector>
 
 #include "engine/odometry_run.hpp"
 #include "engine/sensor_aiding.hpp"
@@ -71,6 +72,51 @@ class OdometryRunTest : public ::testing::Test {
         EXPECT_GT(metrics->path_length_m, 12.0);
         EXPECT_GT(metrics->rte_segments, 0u);
         return *metrics;
+    }
+
+    // One step of RunWithOverturningVio: the scan's index, the step, the VIO increment it was
+    // given (none for the first scan) and the previous step's pose.
+    struct VioStep {
+        size_t index = 0;
+        OdometryStep step;
+        std::optional<Eigen::Isometry3d> vio_increment;
+        Eigen::Isometry3d previous_pose = Eigen::Isometry3d::Identity();
+    };
+
+    // The cave run's first `scans` scans through an odometry of `config`, with a VIO that
+    // turns `extra_rad` a scan more than the truth about the sonar's z.
+    static std::vector<VioStep> RunWithOverturningVio(const OdometryConfig& config, size_t scans,
+                                                      double extra_rad) {
+        std::vector<VioStep> steps;
+        const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
+        EXPECT_TRUE(dataset.ok()) << dataset.status().ToString();
+        if (!dataset.ok()) return steps;
+        const Result<Trajectory> truth = dataset->LoadGroundTruth();
+        EXPECT_TRUE(truth.ok()) << truth.status().ToString();
+        if (!truth.ok()) return steps;
+        const Eigen::Isometry3d extra_turn(Eigen::AngleAxisd(extra_rad, Eigen::Vector3d::UnitZ()));
+        Odometry odometry(config, dataset->info().sensor);
+        std::optional<Eigen::Isometry3d> previous_truth;
+        Eigen::Isometry3d previous_pose = Eigen::Isometry3d::Identity();
+        for (size_t i = 0; i < scans; ++i) {
+            const Result<Scan> scan = dataset->LoadScan(i);
+            EXPECT_TRUE(scan.ok()) << scan.status().ToString();
+            const std::optional<Eigen::Isometry3d> pose =
+                scan.ok() ? truth->Interpolate(scan->stamp_s, 0.1) : std::nullopt;
+            EXPECT_TRUE(pose.has_value()) << i;
+            if (!pose) return steps;
+            ScanAiding aiding;
+            if (previous_truth) {
+                aiding.vio_increment = previous_truth->inverse() * *pose * extra_turn;
+            }
+            previous_truth = pose;
+            const Result<OdometryStep> step = odometry.Register(*scan, aiding);
+            EXPECT_TRUE(step.ok()) << step.status().ToString();
+            if (!step.ok()) return steps;
+            steps.push_back(VioStep{i, *step, aiding.vio_increment, previous_pose});
+            previous_pose = step->T_world_sonar;
+        }
+        return steps;
     }
 
     static fs::path* dir_;
@@ -172,47 +218,30 @@ TEST_F(OdometryRunTest, VioGapScansRegisterWithTheConstantVelocitySettings) {
 // exactly and unregistered (not counted as skipped); from then on they register. The VIO here
 // turns 0.5 deg a scan more than the truth, so a registered scan would differ.
 TEST_F(OdometryRunTest, VioStartupScansFollowTheVioUnregistered) {
-    const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
-    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
-    const Result<Trajectory> truth = dataset->LoadGroundTruth();
-    ASSERT_TRUE(truth.ok()) << truth.status().ToString();
-    const Eigen::Isometry3d extra_turn(
-        Eigen::AngleAxisd(0.5 * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
     for (const int startup : {0, 5}) {
         OdometryConfig config;
         config.prior.kind = PriorKind::kVio;
         config.prior.vio_startup_scans = startup;
-        Odometry odometry(config, dataset->info().sensor);
-        std::optional<Eigen::Isometry3d> previous_truth;
-        Eigen::Isometry3d previous_pose = Eigen::Isometry3d::Identity();
-        for (size_t i = 0; i < 8; ++i) {
-            const Result<Scan> scan = dataset->LoadScan(i);
-            ASSERT_TRUE(scan.ok()) << scan.status().ToString();
-            const std::optional<Eigen::Isometry3d> pose = truth->Interpolate(scan->stamp_s, 0.1);
-            ASSERT_TRUE(pose.has_value()) << i;
-            ScanAiding aiding;
-            if (previous_truth)
-                aiding.vio_increment = previous_truth->inverse() * *pose * extra_turn;
-            previous_truth = pose;
-            const Result<OdometryStep> step = odometry.Register(*scan, aiding);
-            ASSERT_TRUE(step.ok()) << step.status().ToString();
+        const std::vector<VioStep> steps = RunWithOverturningVio(config, 8, 0.5 * M_PI / 180.0);
+        ASSERT_EQ(steps.size(), 8u);
+        for (const VioStep& at : steps) {
+            const size_t i = at.index;
             const bool expect_startup = i >= 1 && static_cast<int>(i) < startup;
-            EXPECT_EQ(step->startup, expect_startup) << startup << " " << i;
-            EXPECT_FALSE(step->skipped) << startup << " " << i;
+            EXPECT_EQ(at.step.startup, expect_startup) << startup << " " << i;
+            EXPECT_FALSE(at.step.skipped) << startup << " " << i;
             if (i == 0) continue;
-            EXPECT_EQ(step->registered, !expect_startup) << startup << " " << i;
-            const Eigen::Isometry3d chained = previous_pose * *aiding.vio_increment;
-            const double off_m = (step->T_world_sonar.translation() - chained.translation()).norm();
+            EXPECT_EQ(at.step.registered, !expect_startup) << startup << " " << i;
+            const Eigen::Isometry3d chained = at.previous_pose * *at.vio_increment;
+            const Eigen::Isometry3d& T = at.step.T_world_sonar;
+            const double off_m = (T.translation() - chained.translation()).norm();
             const double off_rad =
-                Eigen::AngleAxisd(chained.linear().transpose() * step->T_world_sonar.linear())
-                    .angle();
+                Eigen::AngleAxisd(chained.linear().transpose() * T.linear()).angle();
             if (expect_startup) {
                 EXPECT_LT(off_m, 1e-9) << i;
                 EXPECT_LT(off_rad, 1e-9) << i;
             } else {
                 EXPECT_GT(off_m + off_rad, 1e-6) << "registered: not the prediction itself " << i;
             }
-            previous_pose = step->T_world_sonar;
         }
     }
     OdometryConfig bad;
@@ -228,50 +257,28 @@ TEST_F(OdometryRunTest, VioStartupScansFollowTheVioUnregistered) {
 // own evidence the first scans turn as the VIO does; with the start-up off, or after it, the
 // registration takes most of the extra turn back out.
 TEST_F(OdometryRunTest, TheFirstScansHoldTheVioRotationWithTheStartupWeight) {
-    const Result<io::Dataset> dataset = io::Dataset::Open((*dir_ / "cave").string());
-    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
-    const Result<Trajectory> truth = dataset->LoadGroundTruth();
-    ASSERT_TRUE(truth.ok()) << truth.status().ToString();
     const double extra_rad = 0.5 * M_PI / 180.0;
-    const Eigen::Isometry3d extra_turn(Eigen::AngleAxisd(extra_rad, Eigen::Vector3d::UnitZ()));
-    constexpr int kStartup = 4;
-    for (const int startup : {0, kStartup}) {
+    for (const int startup : {0, 4}) {
         OdometryConfig config;
         config.prior.kind = PriorKind::kVio;
         config.prior.vio_startup_rotation_scans = startup;
         config.prior.vio_startup_rotation_weight = 1e12;
-        Odometry odometry(config, dataset->info().sensor);
-        std::optional<Eigen::Isometry3d> previous_truth;
-        Eigen::Isometry3d previous_pose = Eigen::Isometry3d::Identity();
-        for (size_t i = 0; i < 8; ++i) {
-            const Result<Scan> scan = dataset->LoadScan(i);
-            ASSERT_TRUE(scan.ok()) << scan.status().ToString();
-            const std::optional<Eigen::Isometry3d> pose = truth->Interpolate(scan->stamp_s, 0.1);
-            ASSERT_TRUE(pose.has_value()) << i;
-            ScanAiding aiding;
-            if (previous_truth) {
-                aiding.vio_increment = previous_truth->inverse() * *pose * extra_turn;
-            }
-            previous_truth = pose;
-            const Result<OdometryStep> step = odometry.Register(*scan, aiding);
-            ASSERT_TRUE(step.ok()) << step.status().ToString();
-            if (i == 0) {
-                previous_pose = step->T_world_sonar;
-                continue;
-            }
-            ASSERT_TRUE(step->registered) << startup << " " << i;
+        const std::vector<VioStep> steps = RunWithOverturningVio(config, 8, extra_rad);
+        ASSERT_EQ(steps.size(), 8u);
+        for (const VioStep& at : steps) {
+            if (at.index == 0) continue;
+            ASSERT_TRUE(at.step.registered) << startup << " " << at.index;
             // The registered turn against the VIO's, both from the previous pose.
-            const Eigen::Matrix3d vio_turn = aiding.vio_increment->linear();
             const Eigen::Matrix3d turn =
-                previous_pose.linear().transpose() * step->T_world_sonar.linear();
-            const double off_rad = Eigen::AngleAxisd(vio_turn.transpose() * turn).angle();
-            if (static_cast<int>(i) < startup) {
-                EXPECT_LT(off_rad, 0.02 * extra_rad) << "held to the VIO " << i;
+                at.previous_pose.linear().transpose() * at.step.T_world_sonar.linear();
+            const double off_rad =
+                Eigen::AngleAxisd(at.vio_increment->linear().transpose() * turn).angle();
+            if (static_cast<int>(at.index) < startup) {
+                EXPECT_LT(off_rad, 0.02 * extra_rad) << "held to the VIO " << at.index;
             } else {
                 EXPECT_GT(off_rad, 0.5 * extra_rad)
-                    << "the scan's own turn " << startup << " " << i;
+                    << "the scan's own turn " << startup << " " << at.index;
             }
-            previous_pose = step->T_world_sonar;
         }
     }
     for (const auto& [scans, weight] :
