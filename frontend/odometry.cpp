@@ -145,10 +145,12 @@ Result<OdometryStep> Odometry::Register(const Scan& scan, const ScanAiding& aidi
                 from_vio ? prior.vio_translation_weight : prior.cv_translation_weight;
             const bool vio_startup =
                 scans_ < static_cast<size_t>(std::max(0, prior.vio_startup_rotation_scans));
-            motion.rotation_weight = from_vio && vio_startup ? prior.vio_startup_rotation_weight
-                                     : from_vio              ? prior.vio_rotation_weight
-                                     : step.used_gyro        ? prior.gyro_rotation_weight
-                                                             : prior.cv_rotation_weight;
+            motion.rotation_weight =
+                from_vio && vio_startup
+                    ? std::max(prior.vio_startup_rotation_weight, prior.vio_rotation_weight)
+                : from_vio       ? prior.vio_rotation_weight
+                : step.used_gyro ? prior.gyro_rotation_weight
+                                 : prior.cv_rotation_weight;
             if (motion.translation_weight > 0.0 || motion.rotation_weight > 0.0) {
                 residuals.motion = motion;
             }

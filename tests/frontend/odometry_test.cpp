@@ -281,6 +281,23 @@ TEST_F(OdometryRunTest, TheFirstScansHoldTheVioRotationWithTheStartupWeight) {
             }
         }
     }
+    // The start-up never loosens the hold: with vio_rotation_weight above the start-up weight
+    // the first scans keep the stiffer one.
+    OdometryConfig stiff;
+    stiff.prior.kind = PriorKind::kVio;
+    stiff.prior.vio_rotation_weight = 1e12;
+    stiff.prior.vio_startup_rotation_scans = 4;
+    stiff.prior.vio_startup_rotation_weight = 0.0;
+    const std::vector<VioStep> held = RunWithOverturningVio(stiff, 4, extra_rad);
+    ASSERT_EQ(held.size(), 4u);
+    for (const VioStep& at : held) {
+        if (at.index == 0) continue;
+        const Eigen::Matrix3d turn =
+            at.previous_pose.linear().transpose() * at.step.T_world_sonar.linear();
+        EXPECT_LT(Eigen::AngleAxisd(at.vio_increment->linear().transpose() * turn).angle(),
+                  0.02 * extra_rad)
+            << at.index;
+    }
     for (const auto& [scans, weight] :
          {std::pair<int, double>{-1, 1e5}, {150, -1.0}, {150, std::nan("")}}) {
         OdometryConfig bad;
