@@ -206,15 +206,14 @@ struct MotionPriorConfig {
     int vio_startup_scans = 0;
     // Over the first vio_startup_rotation_scans scans of a run the VIO's rotation holds the
     // registration with vio_startup_rotation_weight instead of vio_rotation_weight, or with
-    // vio_rotation_weight where that is the larger (never looser; 0 scans: off). The local map then
-    // holds only the run's first views, and against it the registration pulls the heading off the
-    // VIO's; the pull fades once the map holds other views. On container_s2 the fusion odometry's
-    // heading was +0.76 / +1.06 / +1.49 deg off after 23 / 62 / 122 scans (the VIO alone: 0.00 /
-    // 0.01 / -0.10) and little more after, and that bent start made Fusion PGO's one false loop
-    // (docs/benchmarks.md, "Session 28"). vio_rotation_weight 1e5 on every scan holds the start
-    // too, but loses on the 700 m cave, where the tunnel walls give the registration a better
-    // heading than the VIO's random walk
-    // ("Session 34").
+    // vio_rotation_weight where that is the larger (never looser; 0 scans: off). The local map
+    // then holds only the run's first views, and against it the registration pulls the heading
+    // off the VIO's; the pull fades once the map holds other views. On container_s2 the fusion
+    // odometry's heading was +0.76 / +1.06 / +1.49 deg off after 23 / 62 / 122 scans (the VIO
+    // alone: 0.00 / 0.01 / -0.10) and little more after, and that bent start made Fusion PGO's
+    // one false loop (docs/benchmarks.md, "Session 28"). vio_rotation_weight 1e5 on every scan
+    // holds the start too, but loses on the 700 m cave, where the tunnel walls give the
+    // registration a better heading than the VIO's random walk ("Session 34").
     int vio_startup_rotation_scans = 150;
     double vio_startup_rotation_weight = 1e5;
     // A gyro on the sonar (ScanAiding::gyro_rotation, the rotation its rates integrate to
