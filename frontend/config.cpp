@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <sstream>
+#include <type_traits>
 
 namespace sonarmap::frontend {
 namespace {
@@ -23,6 +24,7 @@ bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 struct Key {
     std::function<bool(const YAML::Node&, OdometryConfig*)> set;
     std::function<ConfigValue(const OdometryConfig&)> get;
+    const char* expected;  // what set() reads, for the error: "a number", "an integer", ...
 };
 
 template <typename T, typename Member, typename Read>
@@ -35,7 +37,10 @@ Key MakeKey(Member member, Read read) {
             },
             [read](const OdometryConfig& config) {
                 return ConfigValue(std::in_place_type<T>, read(config));
-            }};
+            },
+            std::is_same_v<T, bool> ? "true or false"
+            : std::is_integral_v<T> ? "an integer"
+                                    : "a number (YAML spells NaN and infinity .nan and .inf)"};
 }
 
 #define SONARMAP_KEY(section, field, type)                                              \
@@ -232,14 +237,17 @@ bool OdometryConfig::IsValid(std::string* why) const {
     if (!(prior.vio_scale_max_error > 0.0 && prior.vio_scale_max_error < 0.5)) {
         return Fail(why, "prior.vio_scale_max_error must be in (0, 0.5)");
     }
-    for (const double weight :
-         {prior.gravity_weight, prior.vio_translation_weight, prior.vio_rotation_weight,
-          prior.vio_startup_rotation_weight, prior.cv_translation_weight, prior.cv_rotation_weight,
-          prior.gyro_rotation_weight}) {
+    const std::pair<const char*, double> weights[] = {
+        {"gravity_weight", prior.gravity_weight},
+        {"vio_translation_weight", prior.vio_translation_weight},
+        {"vio_rotation_weight", prior.vio_rotation_weight},
+        {"vio_startup_rotation_weight", prior.vio_startup_rotation_weight},
+        {"cv_translation_weight", prior.cv_translation_weight},
+        {"cv_rotation_weight", prior.cv_rotation_weight},
+        {"gyro_rotation_weight", prior.gyro_rotation_weight}};
+    for (const auto& [name, weight] : weights) {
         if (!(std::isfinite(weight) && weight >= 0.0)) {
-            return Fail(why,
-                        "prior weights (gravity_weight, *_translation_weight, "
-                        "*_rotation_weight) must be >= 0");
+            return Fail(why, std::string("prior.") + name + " must be >= 0 (a finite weight)");
         }
     }
     if (!(std::isfinite(depth.weight) && depth.weight >= 0.0)) {
@@ -298,7 +306,11 @@ Result<OdometryConfig> LoadOdometryConfig(const std::string& path) {
             const auto it = Keys().find(key);
             if (it == Keys().end()) return ParseError(path + ": unknown key '" + key + "'");
             if (!it->second.set(entry.second, &config)) {
-                return ParseError(path + ": key '" + key + "': bad value");
+                const std::string text = entry.second.IsScalar() ? "'" + entry.second.Scalar() + "'"
+                                                                 : std::string("(a list or a map)");
+                return ParseError(path + ": line " + std::to_string(entry.second.Mark().line + 1) +
+                                  ": key '" + key + "': bad value " + text + ", expected " +
+                                  it->second.expected);
             }
         }
     }

@@ -305,7 +305,8 @@ TEST_F(OdometryRunTest, TheFirstScansHoldTheVioRotationWithTheStartupWeight) {
         bad.prior.vio_startup_rotation_weight = weight;
         std::string why;
         EXPECT_FALSE(bad.IsValid(&why)) << scans << " " << weight;
-        EXPECT_NE(why.find(scans < 0 ? "prior.vio_startup_rotation_scans" : "prior weights"),
+        EXPECT_NE(why.find(scans < 0 ? "prior.vio_startup_rotation_scans"
+                                     : "prior.vio_startup_rotation_weight"),
                   std::string::npos)
             << why;
     }
@@ -1009,7 +1010,17 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
 
     const auto type = load("type.yaml", "registration:\n  max_iterations: many\n");
     ASSERT_FALSE(type.ok());
-    EXPECT_NE(type.status().message().find("registration.max_iterations"), std::string::npos);
+    EXPECT_NE(type.status().message().find(
+                  "line 2: key 'registration.max_iterations': bad value 'many', expected an "
+                  "integer"),
+              std::string::npos)
+        << type.status().message();
+    const auto list = load("list.yaml", "map:\n  voxel_size_m: [0.1, 0.2]\n");
+    ASSERT_FALSE(list.ok());
+    EXPECT_NE(list.status().message().find(
+                  "key 'map.voxel_size_m': bad value (a list or a map), expected a number"),
+              std::string::npos)
+        << list.status().message();
 
     const auto range = load("range.yaml", "map:\n  voxel_size_m: -1\n");
     ASSERT_FALSE(range.ok());
@@ -1048,6 +1059,20 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
         ASSERT_FALSE(bad.ok()) << key << " " << value;
         EXPECT_NE(bad.status().message().find("registration." + key), std::string::npos)
             << bad.status().message();
+    }
+    // Each prior weight, bad in a file, is refused by its own key (not by its family). YAML
+    // spells NaN and infinity .nan and .inf.
+    for (const char* key : {"gravity_weight", "vio_translation_weight", "vio_rotation_weight",
+                            "vio_startup_rotation_weight", "cv_translation_weight",
+                            "cv_rotation_weight", "gyro_rotation_weight"}) {
+        for (const char* value : {"-1", ".nan", ".inf"}) {
+            const auto bad =
+                load("weight.yaml", std::string("prior:\n  ") + key + ": " + value + "\n");
+            ASSERT_FALSE(bad.ok()) << key << " " << value;
+            EXPECT_NE(bad.status().message().find(std::string("prior.") + key + " must be >= 0"),
+                      std::string::npos)
+                << bad.status().message();
+        }
     }
     const auto cv = load("cv.yaml", "registration:\n  cv_converge_on_remaining: false\n");
     ASSERT_TRUE(cv.ok()) << cv.status().ToString();
