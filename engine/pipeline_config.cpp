@@ -78,6 +78,15 @@ Result<std::string> KeyOf(const YAML::Node& key, const std::string& where) {
     return key.Scalar();
 }
 
+// A value that did not read: the file, its line, the full key and the text that was there.
+Status BadValue(const std::string& where, const YAML::Node& value, const std::string& key,
+                const std::string& expected = "") {
+    const std::string text =
+        value.IsScalar() ? "'" + value.Scalar() + "'" : std::string("(a list or a map)");
+    return ParseError(where + ": line " + std::to_string(value.Mark().line + 1) + ": key '" + key +
+                      "': bad value " + text + (expected.empty() ? "" : ", expected " + expected));
+}
+
 // Decodes a scalar of type T at `node`; false on a bad type.
 template <typename T>
 bool Scalar(const YAML::Node& node, T* value) {
@@ -108,7 +117,7 @@ Status ParseSensor(const YAML::Node& node, const std::string& where, SensorModel
         } else {
             return ParseError(where + ": unknown key 'sensor." + key + "'");
         }
-        if (!ok) return ParseError(where + ": key 'sensor." + key + "': bad value");
+        if (!ok) return BadValue(where, entry.second, "sensor." + key);
     }
     return Status::Ok();
 }
@@ -248,8 +257,9 @@ Status ParseLoopClosure(const YAML::Node& node, const std::string& where,
         }
         if (!known) return ParseError(where + ": unknown key 'graph.loop_closure." + key + "'");
         if (!ok) {
-            return ParseError(where + ": line " + std::to_string(entry.second.Mark().line + 1) +
-                              ": key 'graph.loop_closure." + key + "': bad value");
+            return BadValue(
+                where, entry.second, "graph.loop_closure." + key,
+                key == "voxel_sizes_m" ? "a list of finite sizes, e.g. [0.5, 0.25]" : "");
         }
     }
     return Status::Ok();
@@ -285,7 +295,7 @@ Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphCon
             ok = Scalar(entry.second, &(graph->*field));
         }
         if (!known) return ParseError(where + ": unknown key 'graph." + key + "'");
-        if (!ok) return ParseError(where + ": key 'graph." + key + "': bad value");
+        if (!ok) return BadValue(where, entry.second, "graph." + key);
     }
     return Status::Ok();
 }
@@ -369,7 +379,7 @@ Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
         } else {
             return ParseError(path + ": unknown key '" + key + "'");
         }
-        if (!ok) return ParseError(path + ": key '" + key + "': bad value");
+        if (!ok) return BadValue(path, value, key);
     }
     std::string why;
     if (!config.IsValid(&why)) return InvalidArgument(path + ": " + why);

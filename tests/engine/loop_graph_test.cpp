@@ -557,13 +557,14 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
     expect_error("unknown.yaml", "loop_closure: {radius_m: 3}\n",
                  "unknown key 'graph.loop_closure.radius_m'");
     expect_error("word.yaml", "loop_closure:\n  submap_window: ten\n",
-                 "line 2: key 'graph.loop_closure.submap_window': bad value");
+                 "line 2: key 'graph.loop_closure.submap_window': bad value 'ten'");
     expect_error("nan.yaml", "loop_closure: {min_overlap: .nan}\n",
                  "'graph.loop_closure.min_overlap': bad value");
     expect_error("nan_size.yaml", "loop_closure: {voxel_sizes_m: [0.5, .nan]}\n",
                  "'graph.loop_closure.voxel_sizes_m': bad value");
     expect_error("scalar_sizes.yaml", "loop_closure: {voxel_sizes_m: 0.5}\n",
-                 "'graph.loop_closure.voxel_sizes_m': bad value");
+                 "line 1: key 'graph.loop_closure.voxel_sizes_m': bad value '0.5', expected a "
+                 "list of finite sizes");
     expect_error("empty_sizes.yaml", "loop_closure: {voxel_sizes_m: []}\n",
                  "voxel_sizes_m needs at least one size");
     expect_error("section.yaml", "loop_closure: 3\n", "'graph.loop_closure': expected a map");
@@ -656,7 +657,14 @@ TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
     EXPECT_NE(message(unknown).find("'graph.odometry_sigma'"), std::string::npos);
     const auto text = LoadGraphConfig(files.Write("text.yaml", "loop_sigma_deg: wide\n"));
     ASSERT_FALSE(text.ok());
-    EXPECT_NE(message(text).find("'graph.loop_sigma_deg': bad value"), std::string::npos);
+    EXPECT_NE(message(text).find("line 1: key 'graph.loop_sigma_deg': bad value 'wide'"),
+              std::string::npos)
+        << message(text);
+    const auto sensor = LoadPipelineConfig(files.Write("sensor.yaml", "sensor:\n  width: [256]\n"));
+    ASSERT_FALSE(sensor.ok());
+    EXPECT_NE(message(sensor).find("line 2: key 'sensor.width': bad value (a list or a map)"),
+              std::string::npos)
+        << message(sensor);
     const auto nan = LoadGraphConfig(files.Write("nan.yaml", "depth_sigma_m: .nan\n"));
     EXPECT_FALSE(nan.ok());
     const auto negative =
