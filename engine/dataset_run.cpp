@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <future>
 
+#include "io/text.hpp"
+
 namespace sonarmap::engine {
 
 PipelineConfig ConfigForDataset(const io::Dataset& dataset, PipelineConfig base) {
@@ -12,6 +14,32 @@ PipelineConfig ConfigForDataset(const io::Dataset& dataset, PipelineConfig base)
     if (info.depth) base.z_surface_m = info.depth->z_surface_m;
     return base;
 }
+
+namespace {
+
+// Fusion mode with a prior that spans none of the scans would run as sonar-only, every scan a
+// fallback, and say so only in a count: refuse it by name. A prior that covers part of the
+// dive (the VIO started late, or lost track) runs, and its gaps are counted.
+Status CheckPriorCoversScans(const io::Dataset& dataset, const Trajectory& priors) {
+    const std::string file = dataset.info().prior_odometry->file;
+    const double first_scan_s = dataset.scans().front().stamp_s;
+    const double last_scan_s = dataset.scans().back().stamp_s;
+    if (priors.size() < 2) {
+        return InvalidArgument(dataset.directory() + ": fusion mode (--prior vio): " + file +
+                               " holds " + std::to_string(priors.size()) +
+                               " pose(s); the VIO prior needs two or more");
+    }
+    if (priors.EndS() < first_scan_s || priors.StartS() > last_scan_s) {
+        return InvalidArgument(dataset.directory() + ": fusion mode (--prior vio): " + file +
+                               " spans " + io::FormatStamp(priors.StartS()) + " to " +
+                               io::FormatStamp(priors.EndS()) + " s, and no scan (" +
+                               io::FormatStamp(first_scan_s) + " to " +
+                               io::FormatStamp(last_scan_s) + " s) lies in it");
+    }
+    return Status::Ok();
+}
+
+}  // namespace
 
 Status RunDataset(const io::Dataset& dataset, Pipeline* pipeline, const DatasetProgress& progress,
                   size_t max_scans) {
@@ -23,6 +51,9 @@ Status RunDataset(const io::Dataset& dataset, Pipeline* pipeline, const DatasetP
         Result<Trajectory> loaded = dataset.LoadPriorOdometry();
         if (!loaded.ok()) return loaded.status();
         priors = std::move(loaded).value();
+        if (config.mode == MapMode::kFusion) {
+            SONARMAP_RETURN_IF_ERROR(CheckPriorCoversScans(dataset, priors));
+        }
     } else if (config.mode == MapMode::kFusion) {
         return InvalidArgument(dataset.directory() +
                                ": fusion mode (--prior vio) needs a prior_odometry entry in "

@@ -1,5 +1,6 @@
 #include "io/dataset.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "io/csv.hpp"
@@ -199,6 +200,11 @@ Result<std::vector<DepthSample>> Dataset::LoadDepth() const {
                               " is not after " + FormatStamp(samples.back().stamp_s) + " of line " +
                               std::to_string(table->rows()[row - 1].line));
         }
+        if (!(*depth >= kMinDepthM && *depth <= kMaxDepthM)) {
+            return ParseError(table->Where(row) + "column 'depth_m': " + FormatDouble(*depth) +
+                              " m is no depth (expected " + FormatDouble(kMinDepthM) + " to " +
+                              FormatDouble(kMaxDepthM) + " m, positive down)");
+        }
         samples.push_back({*stamp, *depth});
     }
     return samples;
@@ -224,6 +230,13 @@ Result<std::vector<GyroSample>> Dataset::LoadGyro() const {
             return ParseError(table->Where(row) + "timestamp " + FormatStamp(values[0]) +
                               " is not after " + FormatStamp(samples.back().stamp_s) + " of line " +
                               std::to_string(table->rows()[row - 1].line));
+        }
+        for (int c = 1; c < 4; ++c) {
+            if (std::abs(values[c]) > kMaxGyroRateRadS) {
+                return ParseError(table->Where(row) + "column '" + kColumns[c] + "': " +
+                                  FormatDouble(values[c]) + " rad/s is beyond any gyro (at most " +
+                                  FormatDouble(kMaxGyroRateRadS) + " rad/s)");
+            }
         }
         samples.push_back(
             {values[0], R_sonar_gyro * Eigen::Vector3d(values[1], values[2], values[3])});

@@ -53,6 +53,13 @@ struct ScanEntry {
     std::string file;  // relative to the dataset directory
 };
 
+// Physical bounds on the aiding sensors' samples, for the readers and the pipeline's push
+// calls alike: a value outside them is a corrupt sample, never a measurement.
+inline constexpr double kMinDepthM = -100.0;   // a gauge at the surface reads about 0
+inline constexpr double kMaxDepthM = 12000.0;  // the deepest sea is 10.9 km
+// Per axis, ~5700 deg/s: MEMS gyros saturate at 2000-4000 deg/s (35-70 rad/s).
+inline constexpr double kMaxGyroRateRadS = 100.0;
+
 struct DepthSample {
     double stamp_s = 0.0;
     double depth_m = 0.0;  // positive down

@@ -476,6 +476,20 @@ TEST(PipelineErrorsTest, BadSamplesAreClearErrorsAndLeaveThePipelineUsable) {
     EXPECT_FALSE(pipeline->PushDepth(2.0, std::numeric_limits<double>::infinity()).ok());
     ASSERT_TRUE(pipeline->PushDepth(2.0, 10.0).ok());
     EXPECT_FALSE(pipeline->PushDepth(2.0, 10.0).ok()) << "same stamp twice";
+    // Finite but no depth, and a rate no gyro measures: refused, and the next good one is taken.
+    for (const double depth_m : {1e308, 12500.0, -150.0}) {
+        status = pipeline->PushDepth(2.5, depth_m);
+        EXPECT_EQ(status.code(), ErrorCode::kInvalidArgument) << depth_m;
+        EXPECT_NE(status.message().find("m is no depth (expected -100 to 12000 m"),
+                  std::string::npos)
+            << status.message();
+    }
+    EXPECT_TRUE(pipeline->PushDepth(2.5, 10900.0).ok()) << "the deepest sea is a depth";
+    status = pipeline->PushGyro(2.0, Eigen::Vector3d(0.1, -250.0, 0.0));
+    EXPECT_EQ(status.code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(status.message().find("a rate of 250 rad/s is beyond any gyro"), std::string::npos)
+        << status.message();
+    EXPECT_TRUE(pipeline->PushGyro(2.0, Eigen::Vector3d(0.1, -35.0, 0.0)).ok());
 
     // Scans: empty, wrong size, NaN range, NaN point, NaN stamp.
     Scan empty;
@@ -542,6 +556,47 @@ TEST(PipelineErrorsTest, FusionOnADatasetWithoutPriorIsAnError) {
     const Status status = RunDataset(*dataset, &*pipeline);
     EXPECT_EQ(status.code(), ErrorCode::kInvalidArgument);
     EXPECT_NE(status.message().find("prior_odometry"), std::string::npos);
+    fs::remove_all(dir);
+}
+
+// A prior that is there but holds no poses, or spans none of the scans, would run fusion as
+// sonar-only with every scan a fallback: an error that says which file and which times. A
+// prior over part of the dive runs (its gap is the fallbacks' count), and sonar mode ignores it.
+TEST(PipelineErrorsTest, FusionWithAPriorThatSpansNoScanIsAnError) {
+    const fs::path dir = TempDir("priorspan");
+    const auto run = [&](const std::vector<double>& prior_stamps, MapMode mode) {
+        fs::remove_all(dir);
+        auto writer = io::DatasetWriter::Create(dir.string(), SensorModel{});
+        EXPECT_TRUE(writer.ok());
+        for (const double stamp_s : {1.0, 1.2, 1.4}) {
+            EXPECT_TRUE(writer->AddScan(WallScan(stamp_s, SensorModel{})).ok());
+        }
+        Trajectory prior;
+        for (const double stamp_s : prior_stamps) {
+            EXPECT_TRUE(prior.Append(stamp_s, Eigen::Isometry3d::Identity()).ok());
+        }
+        writer->SetPriorOdometry(prior, Eigen::Isometry3d::Identity());
+        EXPECT_TRUE(writer->Finish().ok());
+        const auto dataset = io::Dataset::Open(dir.string());
+        EXPECT_TRUE(dataset.ok()) << dataset.status().ToString();
+        PipelineConfig config = SmallConfig();
+        config.mode = mode;
+        auto pipeline = Pipeline::Create(ConfigForDataset(*dataset, config));
+        EXPECT_TRUE(pipeline.ok());
+        return RunDataset(*dataset, &*pipeline);
+    };
+    Status status = run({}, MapMode::kFusion);
+    EXPECT_EQ(status.code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(status.message().find("prior_odometry.tum holds 0 pose(s)"), std::string::npos)
+        << status.message();
+    status = run({5.0, 5.1, 5.2}, MapMode::kFusion);
+    EXPECT_EQ(status.code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(status.message().find("spans 5.000000000 to 5.200000000 s, and no scan "
+                                    "(1.000000000 to 1.400000000 s) lies in it"),
+              std::string::npos)
+        << status.message();
+    EXPECT_TRUE(run({0.9, 1.1}, MapMode::kFusion).ok()) << "a prior over part of the dive runs";
+    EXPECT_TRUE(run({}, MapMode::kSonar).ok()) << "sonar mode does not read the prior";
     fs::remove_all(dir);
 }
 

@@ -395,6 +395,29 @@ TEST_F(BadDatasetTest, BadDepthValue) {
                         File("depth.csv") + ":3: column 'depth_m': 'deep' is not a number"));
 }
 
+// Finite values that no sensor reads are corrupt samples: the file, line and column.
+TEST_F(BadDatasetTest, DepthAndRatesNoSensorReadsAreErrors) {
+    Replace("depth.csv", "3.001", "1e308");
+    Result<Dataset> dataset = Dataset::Open(dir_.path());
+    ASSERT_TRUE(dataset.ok());
+    EXPECT_TRUE(HasText(dataset->LoadDepth().status().message(),
+                        File("depth.csv") + ":3: column 'depth_m': 1e+308 m is no depth " +
+                            "(expected -100 to 12000 m, positive down)"))
+        << dataset->LoadDepth().status().ToString();
+    Replace("depth.csv", "1e308", "-101");
+    EXPECT_TRUE(HasText(dataset->LoadDepth().status().message(), ":3: column 'depth_m': -101 m"))
+        << dataset->LoadDepth().status().ToString();
+    Replace("depth.csv", "-101", "10900");
+    EXPECT_TRUE(dataset->LoadDepth().ok()) << dataset->LoadDepth().status().ToString();
+
+    Replace("gyro.csv", "99.910000000,0.1,", "99.910000000,-150,");
+    EXPECT_TRUE(HasText(dataset->LoadGyro().status().message(),
+                        File("gyro.csv") + ":3: column 'wx_rad_s': -150 rad/s is beyond any gyro"))
+        << dataset->LoadGyro().status().ToString();
+    Replace("gyro.csv", "99.910000000,-150,", "99.910000000,-35,");
+    EXPECT_TRUE(dataset->LoadGyro().ok()) << dataset->LoadGyro().status().ToString();
+}
+
 TEST_F(BadDatasetTest, BadGyroRowsNameTheFileLineAndColumn) {
     Replace("gyro.csv", "99.910000000,0.1,", "99.910000000,nan,");
     Result<Dataset> dataset = Dataset::Open(dir_.path());
