@@ -29,7 +29,11 @@ Result<IntegrationSummary> IntegrateDataset(const io::Dataset& dataset,
         }
         const int submap = submap_of_scan ? submap_of_scan(i) : 0;
         const Result<volume::ScanStats> stats = volume->Integrate(*scan, *pose, submap);
-        if (!stats.ok()) return stats.status();
+        if (!stats.ok()) {  // say where the pose came from: a bad pose is the file's
+            return Status(
+                stats.status().code(),
+                stats.status().message() + " (the pose interpolated from " + poses_name + ")");
+        }
         summary.integrate_s += stats->seconds;
         summary.fine_blocks += stats->fine_blocks;
         summary.coarse_blocks += stats->coarse_blocks;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 
 #include "core/trajectory.hpp"
 #include "volume/beam_cone.hpp"
@@ -131,6 +132,26 @@ Result<SonarVolume> SonarVolume::Create(const VolumeConfig& config, const Sensor
     return SonarVolume(std::make_unique<Impl>(config, sensor));
 }
 
+namespace {
+
+// OpenVDB indexes voxels with 32-bit integers. A pose whose scan could reach past 2^30 voxels
+// from the origin (107 000 km at 0.10 m) is a corrupt pose: without this check its scan
+// vanished from the map without a word.
+Status CheckReach(const std::string& name, const Eigen::Isometry3d& T_world_sonar,
+                  double voxel_size_m, double range_max_m) {
+    const double reach_m = voxel_size_m * static_cast<double>(1 << 30) - range_max_m;
+    const Eigen::Vector3d& t = T_world_sonar.translation();
+    if (t.cwiseAbs().maxCoeff() <= reach_m) return Status::Ok();
+    char text[160];
+    std::snprintf(text, sizeof(text),
+                  ": pose at (%.6g, %.6g, %.6g) m is beyond the volume's reach (%.6g m from the "
+                  "origin at %.3g m voxels)",
+                  t.x(), t.y(), t.z(), reach_m, voxel_size_m);
+    return InvalidArgument(name + text);
+}
+
+}  // namespace
+
 // Checks a scan for Integrate() and Store(), opens its submap and keeps it there (with
 // config.keep_scans_for_submaps); the ranges the sensor reports, others zeroed.
 Result<std::vector<float>> SonarVolume::Admit(const Scan& scan,
@@ -151,6 +172,8 @@ Result<std::vector<float>> SonarVolume::Admit(const Scan& scan,
     if (!IsValidPose(T_world_sonar)) {
         return InvalidArgument(name + ": pose is not finite or not a proper rotation");
     }
+    SONARMAP_RETURN_IF_ERROR(
+        CheckReach(name, T_world_sonar, impl_->config.voxel_size_m, s.range_max_m));
     if (submap_id < 0) return InvalidArgument(name + ": submap id must be >= 0");
     std::vector<float> range = scan.range.range_m;
     for (float& r : range) {
@@ -240,6 +263,8 @@ Status SonarVolume::MoveSubmap(int submap_id, const Eigen::Isometry3d& T_world_s
     if (!IsValidPose(T_world_submap)) {
         return InvalidArgument("submap " + std::to_string(submap_id) + ": pose is not valid");
     }
+    SONARMAP_RETURN_IF_ERROR(CheckReach("submap " + std::to_string(submap_id), T_world_submap,
+                                        impl_->config.voxel_size_m, impl_->sensor.range_max_m));
     it->second.T_world_submap = T_world_submap;
     return Status::Ok();
 }

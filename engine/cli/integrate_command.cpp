@@ -15,6 +15,7 @@
 #include <string>
 
 #include "engine/cli/commands.hpp"
+#include "engine/cli/out_folder.hpp"
 #include "engine/cli/progress.hpp"
 #include "engine/georef.hpp"
 #include "engine/integrate_run.hpp"
@@ -82,11 +83,8 @@ int RunIntegrate(const IntegrateArgs& args) {
     Result<volume::SonarVolume> volume =
         volume::SonarVolume::Create(config, dataset->info().sensor);
     if (!volume.ok()) return Fail(volume.status());
-    std::error_code mkdir_error;
-    std::filesystem::create_directories(args.out_dir, mkdir_error);
-    if (mkdir_error) {
-        return Fail(IoError(args.out_dir + ": cannot create the folder: " + mkdir_error.message()));
-    }
+    Result<OutFolder> out_folder = OutFolder::Make(args.out_dir);
+    if (!out_folder.ok()) return Fail(out_folder.status());
 
     Progress progress("scans", ProgressWanted(args.quiet));
     const Result<engine::IntegrationSummary> run =
@@ -169,6 +167,7 @@ int RunIntegrate(const IntegrateArgs& args) {
             100 * e["completeness"].get<double>(), 100 * e["ghost_survival"].get<double>(),
             e["ghost_points"].get<size_t>());
     }
+    out_folder->Keep();
     return kExitOk;
 }
 

@@ -21,6 +21,7 @@
 #include <string>
 
 #include "engine/cli/commands.hpp"
+#include "engine/cli/out_folder.hpp"
 #include "engine/cli/progress.hpp"
 #include "engine/cli/sonar_input.hpp"
 #include "engine/dataset_run.hpp"
@@ -88,6 +89,9 @@ int RunMap(const MapArgs& args) {
     config.defer_volume = true;  // offline: the dive is fused once, at Finish's final poses
     config.volume_scan_stride = args.volume_stride;
     config.background_graph = true;  // loop search alongside the odometry: same results, sooner
+    // The output folder first: a place that cannot be written fails now, not after the dive.
+    Result<OutFolder> out_folder = OutFolder::Make(args.out_dir);
+    if (!out_folder.ok()) return Fail(out_folder.status());
     // A .sonar recording is converted into OUT/dataset first, then mapped like any dataset.
     std::string dataset_dir = args.dataset;
     if (IsSonarFile(args.dataset)) {
@@ -166,6 +170,7 @@ int RunMap(const MapArgs& args) {
     }
     const Status vdb_saved = wait_for_map_vdb();
     if (!vdb_saved.ok()) return Fail(vdb_saved);
+    out_folder->Keep();
     return kExitOk;
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "engine/cli/commands.hpp"
+#include "engine/cli/out_folder.hpp"
 #include "engine/cli/progress.hpp"
 #include "engine/config_json.hpp"
 #include "engine/metrics_json.hpp"
@@ -55,9 +56,8 @@ int RunOdometryCommand(const OdometryArgs& args) {
     }
     const Result<io::Dataset> dataset = io::Dataset::Open(args.dataset);
     if (!dataset.ok()) return Fail(dataset.status());
-    std::error_code ec;
-    std::filesystem::create_directories(args.out_dir, ec);
-    if (ec) return Fail(IoError(args.out_dir + ": " + ec.message()));
+    Result<OutFolder> out_folder = OutFolder::Make(args.out_dir);
+    if (!out_folder.ok()) return Fail(out_folder.status());
 
     Progress progress("scans", ProgressWanted(args.quiet));
     Result<engine::OdometryRunResult> run = engine::RunOdometry(
@@ -114,6 +114,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
                     j["groundtruth"]["z_rmse_m"].get<double>(),
                     j["groundtruth"]["path_length_m"].get<double>());
     }
+    out_folder->Keep();
     return kExitOk;
 }
 

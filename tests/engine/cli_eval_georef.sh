@@ -65,6 +65,26 @@ printf 'odometry_sigma_m_per_unaided: 0.03\nloop_sigma_deg: 2\n' >"$work/graph.y
 "$sonarmap" map "$ds" --out "$work/graph_map" --mode fusion --no-volume --no-render --quiet \
     --graph-config "$work/graph.yaml" >/dev/null
 [ -s "$work/graph_map/trajectory.tum" ] || fail "--graph-config: no trajectory.tum"
+# Finite but corrupt samples, found by fuzzing the dataset's files: a pose no grid reaches, a
+# depth no sea has, a prior that spans none of the scans. Each is named, and nothing is mapped.
+awk 'NR == 4 { $2 = "1e9" } { print }' "$ds/groundtruth.tum" >"$work/far.tum"
+expect_bad_input "beyond the volume's reach.*far.tum" integrate "$ds" --poses "$work/far.tum" \
+    --out "$work/bad" --quiet
+cp -r "$ds" "$work/corrupt"
+awk -F, 'NR == 3 { $2 = "1e308" } { print }' OFS=, "$ds/depth.csv" >"$work/corrupt/depth.csv"
+expect_bad_input "depth.csv:3: column 'depth_m': 1e+308 m is no depth" map "$work/corrupt" \
+    --out "$work/bad" --depth on --no-volume --quiet
+cp "$ds/depth.csv" "$work/corrupt/depth.csv"
+awk 'NR > 1 { $1 = $1 + 1000 } { print }' "$ds/prior_odometry.tum" \
+    >"$work/corrupt/prior_odometry.tum"
+expect_bad_input "prior_odometry.tum spans 10.*no scan" map "$work/corrupt" --out "$work/bad" \
+    --mode fusion --no-volume --quiet
+# An output folder that cannot be made fails before the dive is mapped: here the dataset's
+# second scan is cut short too, and the folder is what the error names.
+head -c 100 "$ds/scans/000001.png" >"$work/corrupt/scans/000001.png"
+expect_bad_input "no_such_root/out: cannot create the folder" map "$work/corrupt" \
+    --out /proc/no_such_root/out --no-volume --quiet
+expect_bad_input "scan 1" map "$work/corrupt" --out "$work/bad" --no-volume --quiet
 [ ! -e "$work/bad" ] || fail "a rejected command wrote $work/bad"
 
 # Hostile eval inputs: a cut TUM line, stamps that miss the truth, a missing dataset.

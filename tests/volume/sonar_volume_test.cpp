@@ -316,9 +316,25 @@ TEST(SonarVolume, BadArgumentsGiveClearErrors) {
     const Result<ScanStats> bad_pose = volume.Integrate(scan, nan_pose);
     ASSERT_FALSE(bad_pose.ok());
     EXPECT_NE(bad_pose.status().message().find("pose"), std::string::npos);
+    // Finite, but past what the grid's 32-bit voxel index reaches (2^30 voxels, 107 000 km
+    // at 0.10 m): refused by name, where the scan used to vanish from the map unsaid.
+    Eigen::Isometry3d far_pose = Eigen::Isometry3d::Identity();
+    far_pose.translation() = Eigen::Vector3d(3.0, 1e9, -2.0);
+    const Result<ScanStats> far = volume.Integrate(scan, far_pose);
+    ASSERT_FALSE(far.ok());
+    EXPECT_NE(far.status().message().find("scan 7: pose at (3, 1e+09, -2) m is beyond the "
+                                          "volume's reach"),
+              std::string::npos)
+        << far.status().message();
+    EXPECT_EQ(volume.Stats().scans, 0u);
+    Eigen::Isometry3d distant = Eigen::Isometry3d::Identity();
+    distant.translation().x() = 1e6;  // 1000 km out is still a place
+    ASSERT_TRUE(volume.Integrate(scan, distant, 3).ok());
+    EXPECT_NE(volume.MoveSubmap(3, far_pose).message().find("submap 3: pose at"),
+              std::string::npos);
     scan.range = RangeImage(10, 10);
     EXPECT_FALSE(volume.Integrate(scan, Eigen::Isometry3d::Identity()).ok());
-    EXPECT_EQ(volume.Stats().scans, 0u);
+    EXPECT_EQ(volume.Stats().scans, 1u);
 }
 
 }  // namespace
