@@ -2,9 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <vector>
 
 #include "io/text.hpp"
 
@@ -65,15 +67,25 @@ class YamlReader {
         return Status::Ok();
     }
 
-    // A map whose keys are unique scalars (yaml-cpp keeps the first of duplicate keys silently).
-    Status Map(const YAML::Node& node, const std::string& full_key) const {
+    // A map whose keys are unique scalars (yaml-cpp keeps the first of duplicate keys silently)
+    // and, when `known` is not empty, each one of them: a misspelt key in a section would
+    // otherwise fall back to its default unsaid (an identity gyro mounting, say).
+    Status Map(const YAML::Node& node, const std::string& full_key,
+               const std::vector<std::string>& known = {}) const {
         if (!node.IsMap()) return Error(node, full_key, "expected a map of keys");
         std::set<std::string> keys;
         for (const auto& entry : node) {
             if (!entry.first.IsScalar()) return Error(entry.first, full_key, "keys must be text");
-            if (!keys.insert(entry.first.Scalar()).second) {
+            const std::string& key = entry.first.Scalar();
+            if (!keys.insert(key).second) {
                 return Error(entry.first, full_key,
-                             "key '" + entry.first.Scalar().substr(0, 40) + "' appears twice");
+                             "key '" + key.substr(0, 40) + "' appears twice");
+            }
+            if (!known.empty() && std::find(known.begin(), known.end(), key) == known.end()) {
+                std::string names;
+                for (const std::string& name : known) names += (names.empty() ? "" : ", ") + name;
+                return Error(entry.first, full_key,
+                             "unknown key '" + key.substr(0, 40) + "' (known: " + names + ")");
             }
         }
         return Status::Ok();
@@ -91,9 +103,6 @@ class YamlReader {
 Status ParseSensor(const YamlReader& in, const YAML::Node& root, SensorModel* sensor) {
     const YAML::Node node = in.Child(root, "sensor");
     if (!node.IsDefined()) return in.Missing(root, "sensor");
-    SONARMAP_RETURN_IF_ERROR(in.Map(node, "sensor"));
-    SONARMAP_RETURN_IF_ERROR(in.Int(node, "width", "sensor.width", true, &sensor->width));
-    SONARMAP_RETURN_IF_ERROR(in.Int(node, "height", "sensor.height", true, &sensor->height));
     const struct {
         const char* key;
         double* value;
@@ -109,6 +118,11 @@ Status ParseSensor(const YamlReader& in, const YAML::Node& root, SensorModel* se
         {"rate_hz", &sensor->rate_hz, true},
         {"frequency_hz", &sensor->frequency_hz, false},
     };
+    std::vector<std::string> known = {"width", "height"};
+    for (const auto& key : kKeys) known.emplace_back(key.key);
+    SONARMAP_RETURN_IF_ERROR(in.Map(node, "sensor", known));
+    SONARMAP_RETURN_IF_ERROR(in.Int(node, "width", "sensor.width", true, &sensor->width));
+    SONARMAP_RETURN_IF_ERROR(in.Int(node, "height", "sensor.height", true, &sensor->height));
     for (const auto& key : kKeys) {
         SONARMAP_RETURN_IF_ERROR(
             in.Double(node, key.key, std::string("sensor.") + key.key, key.required, key.value));
@@ -145,7 +159,7 @@ Status ParseOptional(const YamlReader& in, const YAML::Node& root, DatasetInfo* 
         SONARMAP_RETURN_IF_ERROR(in.String(node, "scans", &info->scans_index));
     }
     if (const YAML::Node node = in.Child(root, "prior_odometry"); node.IsDefined()) {
-        SONARMAP_RETURN_IF_ERROR(in.Map(node, "prior_odometry"));
+        SONARMAP_RETURN_IF_ERROR(in.Map(node, "prior_odometry", {"file", "T_sonar_camera"}));
         PriorOdometryInfo prior;
         if (const YAML::Node file = node["file"]; file.IsDefined()) {
             SONARMAP_RETURN_IF_ERROR(in.String(file, "prior_odometry.file", &prior.file));
@@ -157,7 +171,7 @@ Status ParseOptional(const YamlReader& in, const YAML::Node& root, DatasetInfo* 
         info->prior_odometry = prior;
     }
     if (const YAML::Node node = in.Child(root, "depth"); node.IsDefined()) {
-        SONARMAP_RETURN_IF_ERROR(in.Map(node, "depth"));
+        SONARMAP_RETURN_IF_ERROR(in.Map(node, "depth", {"file", "z_surface_m"}));
         DepthInfo depth;
         if (const YAML::Node file = node["file"]; file.IsDefined()) {
             SONARMAP_RETURN_IF_ERROR(in.String(file, "depth.file", &depth.file));
@@ -167,7 +181,7 @@ Status ParseOptional(const YamlReader& in, const YAML::Node& root, DatasetInfo* 
         info->depth = depth;
     }
     if (const YAML::Node node = in.Child(root, "gyro"); node.IsDefined()) {
-        SONARMAP_RETURN_IF_ERROR(in.Map(node, "gyro"));
+        SONARMAP_RETURN_IF_ERROR(in.Map(node, "gyro", {"file", "T_sonar_gyro"}));
         GyroInfo gyro;
         if (const YAML::Node file = node["file"]; file.IsDefined()) {
             SONARMAP_RETURN_IF_ERROR(in.String(file, "gyro.file", &gyro.file));

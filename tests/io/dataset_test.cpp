@@ -274,6 +274,25 @@ TEST_F(BadDatasetTest, MissingSensorKey) {
     EXPECT_TRUE(HasText(OpenStatus().message(), File("dataset.yaml")));
 }
 
+// A misspelt key inside a section is named, with the keys it could have been: read as absent,
+// T_sonar_gyro would fall back to identity and turn every gyro rate wrongly, unsaid.
+TEST_F(BadDatasetTest, MisspeltSectionKeysAreErrors) {
+    Replace("dataset.yaml", "T_sonar_gyro:", "T_sonar_gyr:");
+    EXPECT_TRUE(HasText(OpenStatus().message(),
+                        "gyro: unknown key 'T_sonar_gyr' (known: file, T_sonar_gyro)"))
+        << OpenStatus().ToString();
+    EXPECT_TRUE(HasText(OpenStatus().message(), File("dataset.yaml") + ":"));
+    Replace("dataset.yaml", "T_sonar_gyr:", "T_sonar_gyro:");
+    Replace("dataset.yaml", "  rate_hz: 7.5\n", "  rate_hx: 7.5\n");
+    EXPECT_TRUE(HasText(OpenStatus().message(), "sensor: unknown key 'rate_hx' (known: width,"))
+        << OpenStatus().ToString();
+    Replace("dataset.yaml", "  rate_hx: 7.5\n", "  rate_hz: 7.5\n");
+    ASSERT_TRUE(OpenStatus().ok()) << OpenStatus().ToString();
+    // Top-level keys stay open (docs/dataset.md): another tool's extra entry is no error.
+    WriteBytes(File("dataset.yaml"), ReadBytes(File("dataset.yaml")) + "survey: {site: A}\n");
+    EXPECT_TRUE(OpenStatus().ok()) << OpenStatus().ToString();
+}
+
 TEST_F(BadDatasetTest, OptionalSensorKeysHaveDefaults) {
     Replace("dataset.yaml", "  range_min_m: 0.25\n", "");
     Result<Dataset> dataset = Dataset::Open(dir_.path());
