@@ -102,6 +102,14 @@ int RunMap(const MapArgs& args) {
     }
     const Result<io::Dataset> dataset = io::Dataset::Open(dataset_dir);
     if (!dataset.ok()) return Fail(dataset.status());
+    // The ground truth (simulated dives) is read before the dive too: a damaged file is an
+    // error now, not after the mapping.
+    std::optional<Trajectory> truth;
+    if (dataset->info().groundtruth) {
+        Result<Trajectory> loaded = dataset->LoadGroundTruth();
+        if (!loaded.ok()) return Fail(loaded.status());
+        truth = std::move(loaded).value();
+    }
     Result<engine::Pipeline> pipeline =
         engine::Pipeline::Create(engine::ConfigForDataset(*dataset, config));
     if (!pipeline.ok()) return Fail(pipeline.status());
@@ -119,13 +127,7 @@ int RunMap(const MapArgs& args) {
     engine::SaveOptions save;
     save.dataset = args.dataset;
     if (*origin) save.origin = &**origin;
-    std::optional<Trajectory> truth;
-    if (dataset->info().groundtruth) {
-        Result<Trajectory> loaded = dataset->LoadGroundTruth();
-        if (!loaded.ok()) return Fail(loaded.status());
-        truth = std::move(loaded).value();
-        save.T_world_sonar_truth = &*truth;
-    }
+    if (truth) save.T_world_sonar_truth = &*truth;
     save.wall_s = Since(start);  // mapping and the final optimisation; not meshing or writing
     save.cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
     // map.vdb is still being written while the summary is printed and the pictures are drawn

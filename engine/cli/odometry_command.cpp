@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "engine/cli/commands.hpp"
@@ -56,6 +57,14 @@ int RunOdometryCommand(const OdometryArgs& args) {
     }
     const Result<io::Dataset> dataset = io::Dataset::Open(args.dataset);
     if (!dataset.ok()) return Fail(dataset.status());
+    // The ground truth (simulated dives) is read first: a damaged file is an error now, not
+    // after the run.
+    std::optional<Trajectory> truth;
+    if (dataset->info().groundtruth) {
+        Result<Trajectory> loaded = dataset->LoadGroundTruth();
+        if (!loaded.ok()) return Fail(loaded.status());
+        truth = std::move(loaded).value();
+    }
     Result<OutFolder> out_folder = OutFolder::Make(args.out_dir);
     if (!out_folder.ok()) return Fail(out_folder.status());
 
@@ -87,10 +96,8 @@ int RunOdometryCommand(const OdometryArgs& args) {
     j["wall_s"] = s.wall_s;
     j["scans_per_s"] = s.scans_per_s;
     j["config"] = engine::OdometryConfigJson(config);  // as odometry_config.yaml
-    if (dataset->info().groundtruth) {
-        const Result<Trajectory> gt = dataset->LoadGroundTruth();
-        if (!gt.ok()) return Fail(gt.status());
-        const auto metrics = engine::EvaluateTrajectory(run->T_world_sonar, *gt);
+    if (truth) {
+        const auto metrics = engine::EvaluateTrajectory(run->T_world_sonar, *truth);
         if (metrics.ok()) j["groundtruth"] = engine::TrajectoryMetricsJson(*metrics);
     }
     const std::string out = args.out_dir + "/";

@@ -85,6 +85,12 @@ head -c 100 "$ds/scans/000001.png" >"$work/corrupt/scans/000001.png"
 expect_bad_input "no_such_root/out: cannot create the folder" map "$work/corrupt" \
     --out /proc/no_such_root/out --no-volume --quiet
 expect_bad_input "scan 1" map "$work/corrupt" --out "$work/bad" --no-volume --quiet
+# A damaged ground truth is read before the dive, so it is named before the cut scan is met.
+awk 'NR == 5 { print } { print }' "$ds/groundtruth.tum" >"$work/corrupt/groundtruth.tum"
+for command in map odometry; do
+    expect_bad_input "groundtruth.tum:6: timestamp" "$command" "$work/corrupt" --out "$work/bad" \
+        --quiet
+done
 [ ! -e "$work/bad" ] || fail "a rejected command wrote $work/bad"
 
 # Hostile eval inputs: a cut TUM line, stamps that miss the truth, a missing dataset.
