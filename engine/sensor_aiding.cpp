@@ -5,7 +5,6 @@
 #include <cstdio>
 
 #include "frontend/motion_prior.hpp"
-#include "io/text.hpp"
 
 namespace sonarmap::engine {
 namespace {
@@ -75,11 +74,8 @@ Status SensorAiding::PushDepth(double stamp_s, double depth_m) {
     if (!std::isfinite(depth_m)) {
         return InvalidArgument("depth sample at " + Stamp(stamp_s) + ": the depth is not finite");
     }
-    if (!(depth_m >= io::kMinDepthM && depth_m <= io::kMaxDepthM)) {
-        return InvalidArgument("depth sample at " + Stamp(stamp_s) + ": " +
-                               io::FormatDouble(depth_m) + " m is no depth (expected " +
-                               io::FormatDouble(io::kMinDepthM) + " to " +
-                               io::FormatDouble(io::kMaxDepthM) + " m, positive down)");
+    if (const std::string why = io::DepthProblem(depth_m); !why.empty()) {
+        return InvalidArgument("depth sample at " + Stamp(stamp_s) + ": " + why);
     }
     depth_.push_back({stamp_s, depth_m});
     return Status::Ok();
@@ -95,11 +91,11 @@ Status SensorAiding::PushGyro(double stamp_s, const Eigen::Vector3d& rate_rad_s)
     if (!rate_rad_s.allFinite()) {
         return InvalidArgument("gyro sample at " + Stamp(stamp_s) + ": the rate is not finite");
     }
-    if (rate_rad_s.cwiseAbs().maxCoeff() > io::kMaxGyroRateRadS) {
-        return InvalidArgument("gyro sample at " + Stamp(stamp_s) + ": a rate of " +
-                               io::FormatDouble(rate_rad_s.cwiseAbs().maxCoeff()) +
-                               " rad/s is beyond any gyro (at most " +
-                               io::FormatDouble(io::kMaxGyroRateRadS) + " rad/s on an axis)");
+    for (int axis = 0; axis < 3; ++axis) {
+        if (const std::string why = io::GyroRateProblem(rate_rad_s[axis]); !why.empty()) {
+            return InvalidArgument("gyro sample at " + Stamp(stamp_s) + ": " + "xyz"[axis] +
+                                   " rate " + why);
+        }
     }
     gyro_.push_back({stamp_s, rate_rad_s});
     return Status::Ok();

@@ -184,6 +184,18 @@ Result<Trajectory> Dataset::LoadPriorOdometry() const {
     return ReadTum(PathOf(info_.prior_odometry->file));
 }
 
+std::string DepthProblem(double depth_m) {
+    if (depth_m >= kMinDepthM && depth_m <= kMaxDepthM) return "";
+    return FormatDouble(depth_m) + " m is no depth (expected " + FormatDouble(kMinDepthM) + " to " +
+           FormatDouble(kMaxDepthM) + " m, positive down)";
+}
+
+std::string GyroRateProblem(double rate_rad_s) {
+    if (std::abs(rate_rad_s) <= kMaxGyroRateRadS) return "";
+    return FormatDouble(rate_rad_s) + " rad/s is beyond any gyro (at most " +
+           FormatDouble(kMaxGyroRateRadS) + " rad/s on an axis)";
+}
+
 Result<std::vector<DepthSample>> Dataset::LoadDepth() const {
     if (!info_.depth) return NotFound(directory_ + ": the dataset has no depth");
     Result<CsvTable> table = CsvTable::Read(PathOf(info_.depth->file), {"timestamp_s", "depth_m"});
@@ -200,10 +212,8 @@ Result<std::vector<DepthSample>> Dataset::LoadDepth() const {
                               " is not after " + FormatStamp(samples.back().stamp_s) + " of line " +
                               std::to_string(table->rows()[row - 1].line));
         }
-        if (!(*depth >= kMinDepthM && *depth <= kMaxDepthM)) {
-            return ParseError(table->Where(row) + "column 'depth_m': " + FormatDouble(*depth) +
-                              " m is no depth (expected " + FormatDouble(kMinDepthM) + " to " +
-                              FormatDouble(kMaxDepthM) + " m, positive down)");
+        if (const std::string why = DepthProblem(*depth); !why.empty()) {
+            return ParseError(table->Where(row) + "column 'depth_m': " + why);
         }
         samples.push_back({*stamp, *depth});
     }
@@ -232,10 +242,8 @@ Result<std::vector<GyroSample>> Dataset::LoadGyro() const {
                               std::to_string(table->rows()[row - 1].line));
         }
         for (int c = 1; c < 4; ++c) {
-            if (std::abs(values[c]) > kMaxGyroRateRadS) {
-                return ParseError(table->Where(row) + "column '" + kColumns[c] + "': " +
-                                  FormatDouble(values[c]) + " rad/s is beyond any gyro (at most " +
-                                  FormatDouble(kMaxGyroRateRadS) + " rad/s)");
+            if (const std::string why = GyroRateProblem(values[c]); !why.empty()) {
+                return ParseError(table->Where(row) + "column '" + kColumns[c] + "': " + why);
             }
         }
         samples.push_back(

@@ -59,6 +59,11 @@ inline constexpr double kMinDepthM = -100.0;   // a gauge at the surface reads a
 inline constexpr double kMaxDepthM = 12000.0;  // the deepest sea is 10.9 km
 // Per axis, ~5700 deg/s: MEMS gyros saturate at 2000-4000 deg/s (35-70 rad/s).
 inline constexpr double kMaxGyroRateRadS = 100.0;
+// Empty when a gauge could read `depth_m` (finite), else why not: "1e+308 m is no depth
+// (expected -100 to 12000 m, positive down)".
+std::string DepthProblem(double depth_m);
+// The same for one axis of a gyro rate (finite): "150 rad/s is beyond any gyro (...)".
+std::string GyroRateProblem(double rate_rad_s);
 
 struct DepthSample {
     double stamp_s = 0.0;

@@ -487,7 +487,7 @@ TEST(PipelineErrorsTest, BadSamplesAreClearErrorsAndLeaveThePipelineUsable) {
     EXPECT_TRUE(pipeline->PushDepth(2.5, 10900.0).ok()) << "the deepest sea is a depth";
     status = pipeline->PushGyro(2.0, Eigen::Vector3d(0.1, -250.0, 0.0));
     EXPECT_EQ(status.code(), ErrorCode::kInvalidArgument);
-    EXPECT_NE(status.message().find("a rate of 250 rad/s is beyond any gyro"), std::string::npos)
+    EXPECT_NE(status.message().find("y rate -250 rad/s is beyond any gyro"), std::string::npos)
         << status.message();
     EXPECT_TRUE(pipeline->PushGyro(2.0, Eigen::Vector3d(0.1, -35.0, 0.0)).ok());
 
