@@ -12,7 +12,9 @@ scan image of the wrong size), then runs one command on it:
   sonar      sonarmap convert / map on a damaged copy of a .sonar recording
 
 A trial fails when the command crashes (a signal), hangs (--timeout), exits non-zero without a
-message, or exits 0 with a non-finite pose in its trajectory. Everything else - a clear error,
+message, exits 0 with a non-finite pose in its trajectory, or, when --binary is a sanitizer
+build (SANITIZE_TARGETS=sonarmap scripts/sanitize.sh; run it with ASAN_OPTIONS=abort_on_error=1),
+prints a sanitizer report. Everything else - a clear error,
 or a run that the damage does not touch (a file the mode does not read) - passes. Failing
 inputs are kept under WORK for a rerun.
 
@@ -191,8 +193,11 @@ def main():
             said = run.stderr.decode(errors='replace').strip().splitlines()
         except subprocess.TimeoutExpired:
             code, said = None, []
+        stderr_text = '\n'.join(said)
         if code is None:
             verdict = 'HANG'
+        elif re.search(r'(Address|Leak|Undefined)Sanitizer|runtime error:', stderr_text):
+            verdict = 'SANITIZER'  # an instrumented --binary (scripts/sanitize.sh) found a bug
         elif code < 0 or code >= 128:
             verdict = 'CRASH'
         elif code != 0 and not said:
