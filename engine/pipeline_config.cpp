@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/trajectory.hpp"
+#include "core/yaml_unique_keys.hpp"
 #include "engine/config_json.hpp"
 
 namespace sonarmap::engine {
@@ -95,6 +96,7 @@ bool Scalar(const YAML::Node& node, T* value) {
 
 Status ParseSensor(const YAML::Node& node, const std::string& where, SensorModel* sensor) {
     if (!node.IsMap()) return ParseError(where + ": key 'sensor': expected a map");
+    SONARMAP_RETURN_IF_ERROR(CheckUniqueKeys(node, where, "sensor."));
     for (const auto& entry : node) {
         const Result<std::string> key_name = KeyOf(entry.first, where);
         if (!key_name.ok()) return key_name.status();
@@ -223,6 +225,7 @@ const std::pair<const char*, int LoopConfig::*> kLoopIntegers[] = {
 Status ParseLoopClosure(const YAML::Node& node, const std::string& where,
                         backend::LoopClosureConfig* loops) {
     if (!node.IsMap()) return ParseError(where + ": key 'graph.loop_closure': expected a map");
+    SONARMAP_RETURN_IF_ERROR(CheckUniqueKeys(node, where, "graph.loop_closure."));
     for (const auto& entry : node) {
         const Result<std::string> key_name = KeyOf(entry.first, where);
         if (!key_name.ok()) return key_name.status();
@@ -268,6 +271,7 @@ Status ParseLoopClosure(const YAML::Node& node, const std::string& where,
 // The pose graph's weights (engine/loop_graph.hpp): `graph: {odometry_sigma_m: 0.02, ...}`.
 Status ParseGraph(const YAML::Node& node, const std::string& where, LoopGraphConfig* graph) {
     if (!node.IsMap()) return ParseError(where + ": key 'graph': expected a map");
+    SONARMAP_RETURN_IF_ERROR(CheckUniqueKeys(node, where, "graph."));
     for (const auto& entry : node) {
         const Result<std::string> key_name = KeyOf(entry.first, where);
         if (!key_name.ok()) return key_name.status();
@@ -335,6 +339,7 @@ Result<PipelineConfig> LoadPipelineConfig(const std::string& path) {
     PipelineConfig config;
     if (root.IsNull()) return config;
     if (!root.IsMap()) return ParseError(path + ": the pipeline config must be a YAML map");
+    SONARMAP_RETURN_IF_ERROR(CheckUniqueKeys(root, path, ""));
     for (const auto& entry : root) {
         const Result<std::string> key_name = KeyOf(entry.first, path);
         if (!key_name.ok()) return key_name.status();

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <type_traits>
 
+#include "core/yaml_unique_keys.hpp"
+
 namespace sonarmap::frontend {
 namespace {
 
@@ -286,6 +288,7 @@ Result<OdometryConfig> LoadOdometryConfig(const std::string& path) {
     OdometryConfig config;
     if (root.IsNull()) return config;
     if (!root.IsMap()) return ParseError(path + ": the odometry config must be a YAML map");
+    SONARMAP_RETURN_IF_ERROR(CheckUniqueKeys(root, path, ""));
     for (const auto& section : root) {
         if (!section.first.IsScalar()) return ComplexKey(path, section.first);
         const std::string section_name = section.first.Scalar();
@@ -300,6 +303,7 @@ Result<OdometryConfig> LoadOdometryConfig(const std::string& path) {
         if (!section.second.IsMap()) {
             return ParseError(path + ": key '" + section_name + "': unknown key or not a map");
         }
+        SONARMAP_RETURN_IF_ERROR(CheckUniqueKeys(section.second, path, section_name + "."));
         for (const auto& entry : section.second) {
             if (!entry.first.IsScalar()) return ComplexKey(path, entry.first);
             const std::string key = section_name + "." + entry.first.Scalar();

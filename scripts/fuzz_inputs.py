@@ -10,6 +10,8 @@ scan image of the wrong size), then runs one command on it:
   odometry   sonarmap odometry DS (prior none or vio, depth on or off)
   integrate  sonarmap integrate DS --poses DS/groundtruth.tum --voxel-m 0.2
   sonar      sonarmap convert / map on a damaged copy of a .sonar recording
+  config     sonarmap map DS --config FILE --graph-config FILE, one of the two files damaged
+             (the odometry config and the pose graph's, as a run writes them)
 
 A trial fails when the command crashes (a signal), hangs (--timeout), exits non-zero without a
 message, exits 0 with a non-finite pose in its trajectory, or, when --binary is a sanitizer
@@ -23,6 +25,7 @@ inputs are kept under WORK for a rerun.
 Exits 1 if any trial failed. docs/dataset.md, "Damaged input", lists what the last runs found.
 """
 import argparse
+import json
 import os
 import random
 import re
@@ -137,7 +140,7 @@ def non_finite_pose(out):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--binary', default='build/release/bin/sonarmap')
-    parser.add_argument('--target', choices=['map', 'odometry', 'integrate', 'sonar'],
+    parser.add_argument('--target', choices=['map', 'odometry', 'integrate', 'sonar', 'config'],
                         default='map')
     parser.add_argument('--trials', type=int, default=200)
     parser.add_argument('--seed', type=int, default=1)
@@ -153,13 +156,37 @@ def main():
         # 8 s of the cavern: 40 scans, every optional file, a second to map.
         subprocess.run([binary, 'simulate', '--scene', 'cavern', '--seed', '7', '--duration-s',
                         '8', '--out', clean, '--quiet'], check=True, stdout=subprocess.DEVNULL)
+    configs = os.path.join(args.work, 'configs')
+    if args.target == 'config' and not os.path.isdir(configs):
+        # The configs a run writes: every key at its default.
+        subprocess.run([binary, 'map', clean, '--out', configs, '--no-volume', '--no-render',
+                        '--quiet'], check=True, stdout=subprocess.DEVNULL)
+        graph = json.load(open(os.path.join(configs, 'report.json')))['config']['graph']
+        with open(os.path.join(configs, 'graph.yaml'), 'w') as f:
+            json.dump(graph, f, indent=2)
+        shutil.copy(os.path.join(configs, 'odometry_config.yaml'),
+                    os.path.join(configs, 'odometry.yaml'))
     failed = 0
     for trial in range(args.trials):
         case = os.path.join(args.work, 'case')
         out = os.path.join(args.work, 'out')
         shutil.rmtree(case, ignore_errors=True)
         shutil.rmtree(out, ignore_errors=True)
-        if args.target == 'sonar':
+        if args.target == 'config':
+            os.makedirs(case)
+            damaged = rng.choice(['odometry.yaml', 'graph.yaml'])
+            for name in ('odometry.yaml', 'graph.yaml'):
+                data = open(os.path.join(configs, name), 'rb').read()
+                if name == damaged:
+                    data, how = mutate_text(rng, data)
+                    how = name + ': ' + how
+                with open(os.path.join(case, name), 'wb') as f:
+                    f.write(data)
+            command = [binary, 'map', clean, '--out', out, '--no-volume', '--no-render',
+                       '--quiet', '--mode', rng.choice(['sonar', 'fusion']),
+                       '--config', os.path.join(case, 'odometry.yaml'),
+                       '--graph-config', os.path.join(case, 'graph.yaml')]
+        elif args.target == 'sonar':
             os.makedirs(case)
             source = os.path.join(case, 'in.sonar')
             data, how = mutate_bytes(rng, open(args.recording, 'rb').read())

@@ -665,6 +665,21 @@ TEST(LoopGraphConfigTest, GraphConfigFilesAreReadKeyByKey) {
     EXPECT_NE(message(sensor).find("line 2: key 'sensor.width': bad value (a list or a map)"),
               std::string::npos)
         << message(sensor);
+    for (const auto& [yaml, says] :
+         {std::pair<std::string, std::string>{"loop_sigma_m: 0.2\nloop_sigma_m: 0.3\n",
+                                              "line 2: key 'graph.loop_sigma_m' appears twice "
+                                              "(first on line 1)"},
+          {"loop_closure:\n  submap_window: 5\n  submap_window: 8\n",
+           "line 3: key 'graph.loop_closure.submap_window' appears twice"}}) {
+        const auto twice = LoadGraphConfig(files.Write("twice.yaml", yaml));
+        ASSERT_FALSE(twice.ok()) << yaml;
+        EXPECT_NE(message(twice).find(says), std::string::npos) << message(twice);
+    }
+    const auto pipeline_twice =
+        LoadPipelineConfig(files.Write("pipeline_twice.yaml", "mode: sonar\nmode: fusion\n"));
+    ASSERT_FALSE(pipeline_twice.ok());
+    EXPECT_NE(message(pipeline_twice).find("line 2: key 'mode' appears twice"), std::string::npos)
+        << message(pipeline_twice);
     const auto nan = LoadGraphConfig(files.Write("nan.yaml", "depth_sigma_m: .nan\n"));
     EXPECT_FALSE(nan.ok());
     const auto negative =

@@ -1074,6 +1074,18 @@ TEST(OdometryConfigTest, BadConfigFilesNameTheFileAndTheKey) {
                 << bad.status().message();
         }
     }
+    // A key twice in one map: which value wins would be the parser's accident.
+    const auto twice = load("twice.yaml", "depth:\n  weight: 20\n  weight: 5\n");
+    ASSERT_FALSE(twice.ok());
+    EXPECT_NE(twice.status().message().find(
+                  "twice.yaml: line 3: key 'depth.weight' appears twice (first on line 2)"),
+              std::string::npos)
+        << twice.status().message();
+    const auto sections = load("sections.yaml", "map: {voxel_size_m: 0.2}\nmap: {}\n");
+    ASSERT_FALSE(sections.ok());
+    EXPECT_NE(sections.status().message().find("line 2: key 'map' appears twice"),
+              std::string::npos)
+        << sections.status().message();
     const auto cv = load("cv.yaml", "registration:\n  cv_converge_on_remaining: false\n");
     ASSERT_TRUE(cv.ok()) << cv.status().ToString();
     EXPECT_FALSE(cv->registration.cv_converge_on_remaining);
