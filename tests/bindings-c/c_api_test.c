@@ -230,11 +230,16 @@ static void TestStream(const char* scratch) {
                  "NULL");
     CHECK_STATUS(sonarmap_engine_push_depth(engine, 0.0, NAN), SONARMAP_INVALID_ARGUMENT, engine,
                  "depth");
+    CHECK_STATUS(sonarmap_engine_push_depth(engine, 0.0, 1e308), SONARMAP_INVALID_ARGUMENT, engine,
+                 "m is no depth");
     CHECK_STATUS(sonarmap_engine_push_gyro(engine, 0.0, NULL), SONARMAP_INVALID_ARGUMENT, engine,
                  "NULL");
     rate[1] = NAN;
     CHECK_STATUS(sonarmap_engine_push_gyro(engine, 0.0, rate), SONARMAP_INVALID_ARGUMENT, engine,
                  "the rate is not finite");
+    rate[1] = 1e20;
+    CHECK_STATUS(sonarmap_engine_push_gyro(engine, 0.0, rate), SONARMAP_INVALID_ARGUMENT, engine,
+                 "y rate 1e+20 rad/s is beyond any gyro");
     rate[1] = 0.0;
     CHECK_STATUS(sonarmap_engine_push_gyro(engine, NAN, rate), SONARMAP_INVALID_ARGUMENT, engine,
                  "stamp");

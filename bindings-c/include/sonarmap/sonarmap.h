@@ -149,14 +149,15 @@ SONARMAP_API sonarmap_status sonarmap_engine_set_log_callback(sonarmap_engine en
 SONARMAP_API sonarmap_status sonarmap_engine_push_prior(sonarmap_engine engine, double stamp_s,
                                                         const double pose[7]);
 
-/* A pressure depth sample, metres, positive down. Same ordering rules as the prior. */
+/* A pressure depth sample, metres, positive down. Same ordering rules as the prior; NaN, infinity
+ * or a depth outside -100 .. 12000 m is SONARMAP_INVALID_ARGUMENT. */
 SONARMAP_API sonarmap_status sonarmap_engine_push_depth(sonarmap_engine engine, double stamp_s,
                                                         double depth_m);
 
 /* A gyro sample: the sonar's angular rate, rad/s, in the sonar frame (3 doubles x, y, z;
- * borrowed). Same ordering rules as the prior; NULL, NaN or infinity is
- * SONARMAP_INVALID_ARGUMENT. Gives the rotation of scans without a VIO increment (the
- * odometry config's prior.gyro_in_vio_gaps, prior.gyro_without_vio). */
+ * borrowed). Same ordering rules as the prior; NULL, NaN, infinity or a rate over 100 rad/s on
+ * an axis (no gyro measures that) is SONARMAP_INVALID_ARGUMENT. Gives the rotation of scans without
+ * a VIO increment (the odometry config's prior.gyro_in_vio_gaps, prior.gyro_without_vio). */
 SONARMAP_API sonarmap_status sonarmap_engine_push_gyro(sonarmap_engine engine, double stamp_s,
                                                        const double rate_rad_s[3]);
 
