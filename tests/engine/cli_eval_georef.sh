@@ -75,7 +75,7 @@ awk -F, 'NR == 3 { $2 = "1e308" } { print }' OFS=, "$ds/depth.csv" >"$work/corru
 expect_bad_input "depth.csv:3: column 'depth_m': 1e+308 m is no depth" map "$work/corrupt" \
     --out "$work/bad" --depth on --no-volume --quiet
 cp "$ds/depth.csv" "$work/corrupt/depth.csv"
-awk 'NR > 1 { $1 = $1 + 1000 } { print }' "$ds/prior_odometry.tum" \
+awk 'NR > 1 { $1 = sprintf("%.9f", $1 + 1000) } { print }' "$ds/prior_odometry.tum" \
     >"$work/corrupt/prior_odometry.tum"
 expect_bad_input "prior_odometry.tum spans 10.*no scan" map "$work/corrupt" --out "$work/bad" \
     --mode fusion --no-volume --quiet
