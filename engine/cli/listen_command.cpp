@@ -58,6 +58,8 @@ void Warn(const std::string& message) {
     std::fprintf(stderr, "sonarmap listen: warning: %s\n", message.c_str());
 }
 
+constexpr size_t kListedBadDatagrams = 20;  // warned one by one; past it only counted
+
 // The receive loop's state: the recorder, the assembler and the pipeline (made at the first
 // scan, from its geometry).
 class Listener {
@@ -70,9 +72,16 @@ class Listener {
         ++datagrams_;
         Result<io::RipFrame> frame = io::ParseRipDatagram(datagram);
         if (!frame.ok()) {
+            // A flood (another device on the port) would bury everything else: the first ones
+            // are listed, the rest only counted (the summary gives the count).
             ++bad_datagrams_;
-            Warn("datagram " + std::to_string(datagrams_) +
-                 " skipped: " + frame.status().message());
+            if (bad_datagrams_ <= kListedBadDatagrams) {
+                Warn("datagram " + std::to_string(datagrams_) +
+                     " skipped: " + frame.status().message() +
+                     (bad_datagrams_ == kListedBadDatagrams
+                          ? " (further bad datagrams are counted, not listed)"
+                          : ""));
+            }
             return Status::Ok();
         }
         frame->offset = recorder_.bytes();  // diagnostics name the offset in the recording

@@ -78,6 +78,14 @@ for _ in $(seq 1 100); do
     sleep 0.1
 done
 [ -n "$port" ] || fail "listen did not say its port: $(cat "$work/listen_err.txt")"
+# Another device's traffic on the port first: 30 datagrams that are no RIP packet. They are
+# skipped, the first 20 named, the rest counted, and the dive after them is mapped whole.
+python3 - "$port" <<'PY'
+import socket, sys
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+for i in range(30):
+    s.sendto(b'not a sonar packet %d' % i, ('127.0.0.1', int(sys.argv[1])))
+PY
 timeout 60 "$sonarmap" replay "$ship" --udp "127.0.0.1:$port" --rate 2 --quiet
 code=0
 wait "$listener" || code=$?
@@ -89,4 +97,9 @@ cmp -s "$ship" "$work/live/recording.sonar" || fail "the recording differs from 
 [ "$(grep -vc '^#' "$work/live/trajectory.tum")" -eq 6 ] || fail "listen: not 6 poses"
 [ -s "$work/live/mesh.ply" ] || fail "listen: no mesh"
 grep -q "stopped (max scans)" "$work/listen.txt" || fail "listen: $(cat "$work/listen.txt")"
+grep -q "(30 bad)" "$work/listen.txt" || fail "listen: the bad datagrams: $(cat "$work/listen.txt")"
+[ "$(grep -c 'skipped: datagram of' "$work/listen_err.txt")" -eq 20 ] ||
+    fail "listen: not 20 bad datagrams listed: $(cat "$work/listen_err.txt")"
+grep -q "datagram 20 skipped.*further bad datagrams are counted, not listed" \
+    "$work/listen_err.txt" || fail "listen: the last listed one does not say so"
 echo "ok"
