@@ -34,6 +34,7 @@
 #include "bench/harness/suite.hpp"
 #include "bench/peers/peers.hpp"
 #include "engine/cli/progress.hpp"
+#include "engine/cli/usage_error.hpp"
 #include "io/atomic_file.hpp"
 
 namespace {
@@ -405,7 +406,7 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return sonarmap::cli::ExitOnParseError(app, e, "sonarmap bench");
     }
     if (!ApplySelection(scenes, seeds, modes, groups, runs, &args.filter))
         return Fail("--seeds: not a list of numbers");

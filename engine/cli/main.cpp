@@ -6,6 +6,7 @@
 #include <string>
 
 #include "engine/cli/commands.hpp"
+#include "engine/cli/usage_error.hpp"
 
 int main(int argc, char** argv) {
     using namespace sonarmap::cli;
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return ExitOnParseError(app, e, "sonarmap");
     }
     try {
         for (const auto& [sub, run] : commands) {

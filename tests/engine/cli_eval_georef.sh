@@ -91,6 +91,14 @@ for command in map odometry; do
     expect_bad_input "groundtruth.tum:6: timestamp" "$command" "$work/corrupt" --out "$work/bad" \
         --quiet
 done
+# A command line that does not parse is bad input too: one line naming the command, exit 1
+# (CLI11's own codes were 105-109, on two lines); --help still prints and exits 0.
+expect_bad_input "^sonarmap map: The following argument was not expected: --bogus" map "$ds" \
+    --out "$work/bad" --bogus
+expect_bad_input "^sonarmap integrate: .*required" integrate "$ds" --out "$work/bad"
+expect_bad_input "^sonarmap bench check: .*required" bench check
+"$sonarmap" map --help >"$work/help.txt" || fail "map --help: exit $?"
+grep -q "^Usage: .* map \[OPTIONS\] dataset" "$work/help.txt" || fail "map --help: no usage line"
 [ ! -e "$work/bad" ] || fail "a rejected command wrote $work/bad"
 
 # Hostile eval inputs: a cut TUM line, stamps that miss the truth, a missing dataset.
