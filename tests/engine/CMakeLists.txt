@@ -27,4 +27,14 @@ if(Python3_Interpreter_FOUND)
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sonar.sh $<TARGET_FILE:sonarmap>
                      ${SONARMAP_ROOT_DIR}/tests/data/ship_short.sonar)
     set_tests_properties(cli.sonar PROPERTIES TIMEOUT 600)
+    # scripts/fuzz_inputs.py, a few fixed trials of three targets: the tool keeps working, and
+    # the readers survive what it does to their files (the long runs: docs/dataset.md).
+    foreach(target map sonar config)
+        add_test(NAME cli.fuzz_inputs_${target}
+                 COMMAND ${Python3_EXECUTABLE} ${SONARMAP_ROOT_DIR}/scripts/fuzz_inputs.py
+                         --binary $<TARGET_FILE:sonarmap> --target ${target} --trials 8 --seed 1
+                         --work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${target}
+                         --recording ${SONARMAP_ROOT_DIR}/tests/data/ship_short.sonar)
+        set_tests_properties(cli.fuzz_inputs_${target} PROPERTIES TIMEOUT 300)
+    endforeach()
 endif()
