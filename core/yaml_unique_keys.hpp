@@ -1,6 +1,6 @@
-// For the YAML config readers (frontend/config.cpp, engine/pipeline_config.cpp); include it only
-// where yaml-cpp is linked. yaml-cpp lets a key appear twice in one map, and the value a reader
-// meets last would then win without a word.
+// For the YAML readers (io/dataset_yaml.cpp, frontend/config.cpp, engine/pipeline_config.cpp);
+// include it only where yaml-cpp is linked. yaml-cpp lets a key appear twice in one map, and the
+// value a reader meets last would then win without a word.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -23,10 +23,10 @@ inline Status CheckUniqueKeys(const YAML::Node& node, const std::string& where,
         if (!entry.first.IsScalar()) continue;  // the readers refuse such keys themselves
         const int line = entry.first.Mark().line + 1;
         const auto [it, inserted] = first_line.emplace(entry.first.Scalar(), line);
-        if (!inserted) {
+        if (!inserted) {  // a hostile file's key may be long: 40 characters of it
             return ParseError(where + ": line " + std::to_string(line) + ": key '" + prefix +
-                              entry.first.Scalar() + "' appears twice (first on line " +
-                              std::to_string(it->second) + ")");
+                              entry.first.Scalar().substr(0, 40) +
+                              "' appears twice (first on line " + std::to_string(it->second) + ")");
         }
     }
     return Status::Ok();

@@ -42,7 +42,7 @@ Key MakeKey(Member member, Read read) {
             },
             std::is_same_v<T, bool> ? "true or false"
             : std::is_integral_v<T> ? "an integer"
-                                    : "a number (YAML spells NaN and infinity .nan and .inf)"};
+                                    : "a number"};
 }
 
 #define SONARMAP_KEY(section, field, type)                                              \

@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <set>
 #include <vector>
 
+#include "core/yaml_unique_keys.hpp"
 #include "io/text.hpp"
 
 namespace sonarmap::io {
@@ -67,20 +67,18 @@ class YamlReader {
         return Status::Ok();
     }
 
-    // A map whose keys are unique scalars (yaml-cpp keeps the first of duplicate keys silently)
-    // and, when `known` is not empty, each one of them: a misspelt key in a section would
-    // otherwise fall back to its default unsaid (an identity gyro mounting, say).
+    // A map whose keys are unique scalars (core/yaml_unique_keys.hpp, as the config readers
+    // check theirs) and, when `known` is not empty, each one of them: a misspelt key in a
+    // section would otherwise fall back to its default unsaid (an identity gyro mounting, say).
+    // `full_key` "top level" is the file's root.
     Status Map(const YAML::Node& node, const std::string& full_key,
                const std::vector<std::string>& known = {}) const {
         if (!node.IsMap()) return Error(node, full_key, "expected a map of keys");
-        std::set<std::string> keys;
+        SONARMAP_RETURN_IF_ERROR(
+            CheckUniqueKeys(node, path_, full_key == "top level" ? "" : full_key + "."));
         for (const auto& entry : node) {
             if (!entry.first.IsScalar()) return Error(entry.first, full_key, "keys must be text");
             const std::string& key = entry.first.Scalar();
-            if (!keys.insert(key).second) {
-                return Error(entry.first, full_key,
-                             "key '" + key.substr(0, 40) + "' appears twice");
-            }
             if (!known.empty() && std::find(known.begin(), known.end(), key) == known.end()) {
                 std::string names;
                 for (const std::string& name : known) names += (names.empty() ? "" : ", ") + name;

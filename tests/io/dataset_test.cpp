@@ -283,6 +283,10 @@ TEST_F(BadDatasetTest, MisspeltSectionKeysAreErrors) {
         << OpenStatus().ToString();
     EXPECT_TRUE(HasText(OpenStatus().message(), File("dataset.yaml") + ":"));
     Replace("dataset.yaml", "T_sonar_gyr:", "T_sonar_gyro:");
+    Replace("dataset.yaml", "T_sonar_gyro:", "file: gyro.csv\n  T_sonar_gyro:");  // file twice
+    EXPECT_TRUE(HasText(OpenStatus().message(), "key 'gyro.file' appears twice (first on line"))
+        << OpenStatus().ToString();
+    Replace("dataset.yaml", "file: gyro.csv\n  T_sonar_gyro:", "T_sonar_gyro:");
     Replace("dataset.yaml", "  rate_hz: 7.5\n", "  rate_hx: 7.5\n");
     EXPECT_TRUE(HasText(OpenStatus().message(), "sensor: unknown key 'rate_hx' (known: width,"))
         << OpenStatus().ToString();
