@@ -13,6 +13,7 @@ target_compile_definitions(sonarmap_engine PRIVATE SONARMAP_VERSION="${PROJECT_V
 add_executable(sonarmap
     cli/main.cpp cli/progress.cpp cli/simulate_command.cpp cli/odometry_command.cpp
     cli/integrate_command.cpp cli/map_command.cpp cli/eval_command.cpp cli/render_command.cpp
+    cli/mesh_command.cpp
     cli/bench_command.cpp cli/convert_command.cpp cli/sonar_input.cpp cli/convert_clouds.cpp
     cli/listen_command.cpp cli/replay_command.cpp)
 target_include_directories(sonarmap PRIVATE ${PROJECT_SOURCE_DIR})

@@ -2,10 +2,12 @@
 
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <ostream>
 #include <sstream>
 
 #include "io/atomic_file.hpp"
+#include "io/ply.hpp"
 
 namespace sonarmap::io {
 namespace {
@@ -73,6 +75,21 @@ Status WriteStlMesh(const std::string& path, const TriangleMesh& mesh) {
         }
         return static_cast<bool>(out);
     });
+}
+
+std::string MeshFormatProblem(const std::string& path) {
+    const std::string extension = std::filesystem::path(path).extension().string();
+    if (extension == ".ply" || extension == ".obj" || extension == ".stl") return "";
+    return path + ": unknown mesh format (use .ply, .obj or .stl)";
+}
+
+Status WriteMesh(const std::string& path, const TriangleMesh& mesh) {
+    const std::string problem = MeshFormatProblem(path);
+    if (!problem.empty()) return InvalidArgument(problem);
+    const std::string extension = std::filesystem::path(path).extension().string();
+    if (extension == ".ply") return WritePlyMesh(path, mesh);
+    if (extension == ".obj") return WriteObjMesh(path, mesh);
+    return WriteStlMesh(path, mesh);
 }
 
 }  // namespace sonarmap::io

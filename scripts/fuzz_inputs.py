@@ -12,6 +12,8 @@ scan image of the wrong size), then runs one command on it:
   sonar      sonarmap convert / map on a damaged copy of a .sonar recording
   config     sonarmap map DS --config FILE --graph-config FILE, one of the two files damaged
              (the odometry config and the pose graph's, as a run writes them)
+  vdb        sonarmap mesh MAP.vdb --out FILE (.ply, .obj or .stl) on a damaged copy of the
+             map.vdb an integrate of the dataset writes
 
 A trial fails when the command crashes (a signal), hangs (--timeout), exits non-zero without a
 message, exits 0 with a non-finite pose in its trajectory, or, when --binary is a sanitizer
@@ -140,7 +142,8 @@ def non_finite_pose(out):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--binary', default='build/release/bin/sonarmap')
-    parser.add_argument('--target', choices=['map', 'odometry', 'integrate', 'sonar', 'config'],
+    parser.add_argument('--target', choices=['map', 'odometry', 'integrate', 'sonar', 'config',
+                                                       'vdb'],
                         default='map')
     parser.add_argument('--trials', type=int, default=200)
     parser.add_argument('--seed', type=int, default=1)
@@ -166,6 +169,11 @@ def main():
             json.dump(graph, f, indent=2)
         shutil.copy(os.path.join(configs, 'odometry_config.yaml'),
                     os.path.join(configs, 'odometry.yaml'))
+    mapped = os.path.join(args.work, 'mapped')
+    if args.target == 'vdb' and not os.path.isdir(mapped):
+        subprocess.run([binary, 'integrate', clean, '--poses',
+                        os.path.join(clean, 'groundtruth.tum'), '--out', mapped, '--voxel-m',
+                        '0.2', '--quiet'], check=True, stdout=subprocess.DEVNULL)
     failed = 0
     for trial in range(args.trials):
         case = os.path.join(args.work, 'case')
@@ -186,6 +194,17 @@ def main():
                        '--quiet', '--mode', rng.choice(['sonar', 'fusion']),
                        '--config', os.path.join(case, 'odometry.yaml'),
                        '--graph-config', os.path.join(case, 'graph.yaml')]
+        elif args.target == 'vdb':
+            os.makedirs(case)
+            source = os.path.join(case, 'map.vdb')
+            data, how = mutate_bytes(rng, open(os.path.join(mapped, 'map.vdb'), 'rb').read())
+            with open(source, 'wb') as f:
+                f.write(data)
+            os.makedirs(out)
+            command = [binary, 'mesh', source, '--quiet', '--out',
+                       os.path.join(out, 'mesh' + rng.choice(['.ply', '.obj', '.stl']))]
+            if rng.random() < 0.3:
+                command.append('--no-occupancy-gate')
         elif args.target == 'sonar':
             os.makedirs(case)
             source = os.path.join(case, 'in.sonar')

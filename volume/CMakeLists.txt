@@ -6,7 +6,7 @@ sonarmap_component(volume
             block_classifier.cpp block_updater.cpp integrator.cpp multipath_filter.cpp meshing.cpp
             vdb_io.cpp sonar_volume.cpp
     PUBLIC_DEPS sonarmap::core
-    PRIVATE_DEPS OpenVDB::openvdb TBB::tbb)
+    PRIVATE_DEPS OpenVDB::openvdb TBB::tbb ZLIB::ZLIB)
 target_compile_definitions(sonarmap_volume PRIVATE SONARMAP_VERSION="${PROJECT_VERSION}")
 # sqrt without the errno branch and selects without FP-trap concerns, so that the voxel
 # projection loop vectorises (volume/block_updater.cpp); values are unchanged (no fast-math).

@@ -1,9 +1,18 @@
 #include "volume/vdb_io.hpp"
 
 #include <unistd.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
 
 #include "volume/grid_handle.hpp"
 #include "volume/grids.hpp"
@@ -20,6 +29,112 @@ bool GetDouble(const openvdb::MetaMap& m, const std::string& key, double* v) {
     if (!meta) return false;
     *v = meta->value();
     return true;
+}
+
+// A grid of a map file that the volume can use as it is: the voxel size the metadata gives, on
+// an axis-aligned uniform transform (the one Grids::Create makes), and finite values (weights
+// also >= 0). Otherwise the reason, naming the grid; "" when it is fine.
+std::string GridProblem(const openvdb::FloatGrid& grid, double voxel_size_m) {
+    const std::string name = "grid \"" + grid.getName() + "\"";
+    const openvdb::math::Transform& xform = grid.transform();
+    if (!xform.isLinear() || !xform.hasUniformScale()) return name + " has a non-uniform transform";
+    const double size = xform.voxelSize()[0];
+    if (!(std::abs(size - voxel_size_m) <= 1e-9 * voxel_size_m)) {
+        return name + " has " + std::to_string(size) + " m voxels, the metadata says " +
+               std::to_string(voxel_size_m) + " m";
+    }
+    const openvdb::Vec3d origin = xform.indexToWorld(openvdb::Vec3d(0.0));
+    const openvdb::Vec3d unit_x = xform.indexToWorld(openvdb::Vec3d(1.0, 0.0, 0.0)) - origin;
+    if (origin != openvdb::Vec3d(0.0) || !(std::abs(unit_x[0] - size) <= 1e-9 * size)) {
+        return name + " is moved or rotated against the map's frame";
+    }
+    const bool weight = grid.getName() == "weight";
+    if (!std::isfinite(grid.background())) return name + " has a non-finite background value";
+    for (auto it = grid.cbeginValueOn(); it; ++it) {
+        const float v = *it;
+        if (!std::isfinite(v) || (weight && v < 0.0f)) {
+            const openvdb::Coord c = it.getCoord();
+            return name + " holds " + std::to_string(v) + " at voxel (" + std::to_string(c.x()) +
+                   ", " + std::to_string(c.y()) + ", " + std::to_string(c.z()) + ")";
+        }
+    }
+    return "";
+}
+
+// A map file ends in this line, after OpenVDB's bytes: "SONARMAP-CRC32:" and the CRC-32
+// (zlib) of everything before it, 8 hex digits. OpenVDB reads the grids at the offsets its own
+// header gives and never looks past the last grid, so other VDB tools read the file as before.
+// OpenVDB itself checks nothing: a flipped byte or a cut in a leaf's data made it crash or
+// read garbage (scripts/fuzz_inputs.py --target vdb).
+constexpr char kTrailerTag[] = "SONARMAP-CRC32:";
+constexpr size_t kTagLength = sizeof(kTrailerTag) - 1;
+constexpr size_t kTrailerLength = kTagLength + 8 + 1;  // tag, 8 hex digits, newline
+
+// CRC-32 of the first `length` bytes of `in` (read from its start); false on a read error.
+bool Crc32OfPrefix(std::istream& in, std::uint64_t length, std::uint32_t* crc_out) {
+    in.seekg(0);
+    std::vector<char> buffer(1 << 20);
+    uLong crc = crc32(0L, Z_NULL, 0);
+    while (length > 0) {
+        const size_t n = static_cast<size_t>(std::min<std::uint64_t>(length, buffer.size()));
+        if (!in.read(buffer.data(), static_cast<std::streamsize>(n))) return false;
+        crc = crc32(crc, reinterpret_cast<const Bytef*>(buffer.data()), static_cast<uInt>(n));
+        length -= n;
+    }
+    *crc_out = static_cast<std::uint32_t>(crc);
+    return true;
+}
+
+Status AppendTrailer(const std::string& tmp, const std::string& path) {
+    std::error_code ec;
+    const std::uint64_t size = std::filesystem::file_size(tmp, ec);
+    std::uint32_t crc = 0;
+    {
+        std::ifstream in(tmp, std::ios::binary);
+        if (ec || !in || !Crc32OfPrefix(in, size, &crc)) {
+            return IoError(path + ": cannot read back the temporary file to checksum it");
+        }
+    }
+    char line[kTrailerLength + 1];
+    std::snprintf(line, sizeof(line), "%s%08x\n", kTrailerTag, static_cast<unsigned>(crc));
+    std::ofstream out(tmp, std::ios::binary | std::ios::app);
+    out.write(line, static_cast<std::streamsize>(kTrailerLength));
+    out.close();
+    if (!out) return IoError(path + ": cannot write the checksum");
+    return Status::Ok();
+}
+
+// The file must end in the trailer of a checksum that matches: a map that was cut short or
+// changed after sonarmap wrote it is refused before OpenVDB parses a byte of it.
+Status CheckTrailer(const std::string& path) {
+    std::error_code ec;
+    const std::uint64_t size = std::filesystem::file_size(path, ec);
+    std::ifstream in(path, std::ios::binary);
+    if (ec || !in) return IoError(path + ": cannot read");
+    char trailer[kTrailerLength];
+    if (size < kTrailerLength || !in.seekg(static_cast<std::streamoff>(size - kTrailerLength)) ||
+        !in.read(trailer, static_cast<std::streamsize>(kTrailerLength)) ||
+        std::string(trailer, kTagLength) != kTrailerTag || trailer[kTrailerLength - 1] != '\n') {
+        return ParseError(path +
+                          ": no sonarmap checksum at its end: the file was cut short, or "
+                          "sonarmap did not write it");
+    }
+    const std::string digits(trailer + kTagLength, 8);
+    char* end = nullptr;
+    const unsigned long stored = std::strtoul(digits.c_str(), &end, 16);
+    std::uint32_t crc = 0;
+    if (end != digits.c_str() + 8 || !Crc32OfPrefix(in, size - kTrailerLength, &crc)) {
+        return ParseError(path + ": unreadable checksum '" + digits + "' at its end");
+    }
+    if (crc != stored) {
+        char text[128];
+        std::snprintf(text, sizeof(text),
+                      ": damaged: the checksum of its %llu bytes is %08x, its end says %s",
+                      static_cast<unsigned long long>(size - kTrailerLength),
+                      static_cast<unsigned>(crc), digits.c_str());
+        return ParseError(path + text);
+    }
+    return Status::Ok();
 }
 
 }  // namespace
@@ -76,6 +191,11 @@ Status WriteVdb(const std::string& path, const Grids& grids, const VdbMetadata& 
         std::remove(tmp.c_str());
         return IoError(path + ": cannot write: " + e.what());
     }
+    const Status trailer = AppendTrailer(tmp, path);
+    if (!trailer.ok()) {
+        std::remove(tmp.c_str());
+        return trailer;
+    }
     if (std::rename(tmp.c_str(), path.c_str()) != 0) {
         std::remove(tmp.c_str());
         return IoError(path + ": cannot rename the temporary file into place");
@@ -85,9 +205,12 @@ Status WriteVdb(const std::string& path, const Grids& grids, const VdbMetadata& 
 
 Status ReadVdb(const std::string& path, Grids* grids, VdbMetadata* metadata) {
     InitializeOpenVdb();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return NotFound(path + ": no such file");
+    SONARMAP_RETURN_IF_ERROR(CheckTrailer(path));
     try {
         openvdb::io::File file(path);
-        file.open();
+        file.open(/*delayLoad=*/false);  // all voxels read now, from the file just checked
         const openvdb::MetaMap::Ptr meta = file.getMetadata();
         Grids g;
         for (const char* name : {"tsdf", "weight", "occupancy"}) {
@@ -128,6 +251,14 @@ Status ReadVdb(const std::string& path, Grids* grids, VdbMetadata* metadata) {
         m.sensor.beam_width_horizontal_deg = v[6], m.sensor.beam_width_vertical_deg = v[7];
         m.sensor.range_min_m = v[8], m.sensor.range_max_m = v[9];
         m.sensor.range_scale_m = v[10], m.sensor.rate_hz = v[11], m.sensor.frequency_hz = v[12];
+        if (!(m.voxel_size_m > 0.0) || !std::isfinite(m.voxel_size_m)) {
+            return ParseError(path + ": metadata sonarmap_voxel_size_m is " +
+                              std::to_string(m.voxel_size_m) + ", expected a size > 0 m");
+        }
+        for (const auto* grid : {g.tsdf.get(), g.weight.get(), g.occupancy.get()}) {
+            const std::string problem = GridProblem(*grid, m.voxel_size_m);
+            if (!problem.empty()) return ParseError(path + ": " + problem);
+        }
         for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it) {
             if (it->first.rfind("extra_", 0) == 0) m.extra[it->first.substr(6)] = it->second->str();
         }

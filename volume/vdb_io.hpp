@@ -1,6 +1,8 @@
 // .vdb files of a map: the grids "tsdf", "weight" and "occupancy" plus file metadata
-// (sonarmap version, voxel size, truncation, sensor model, free-form keys). Written atomically:
-// a temporary file in the same folder, renamed over the target when complete.
+// (sonarmap version, voxel size, truncation, sensor model, free-form keys), then one line of
+// sonarmap's own, "SONARMAP-CRC32:" and the CRC-32 of the bytes before it (other VDB tools
+// never read past the grids). Written atomically: a temporary file in the same folder, renamed
+// over the target when complete.
 #pragma once
 
 #include <map>
@@ -23,7 +25,12 @@ struct VdbMetadata {
 
 [[nodiscard]] Status WriteVdb(const std::string& path, const Grids& grids,
                               const VdbMetadata& metadata);
-// Fails (naming the file) when it is missing, unreadable, or lacks a grid or a key.
+// Fails (naming the file) when it is missing or unreadable; when its checksum line is missing
+// (cut short, or not written by sonarmap) or does not match (damaged), before OpenVDB reads
+// it; when it lacks a grid or a key; when a grid's
+// voxels are not the metadata's (size, an axis-aligned frame at the origin) or it holds a
+// non-finite value or a negative weight. The values of the metadata are checked by the volume
+// that takes them (SonarVolume::Load: VolumeConfig and SensorModel).
 [[nodiscard]] Status ReadVdb(const std::string& path, Grids* grids, VdbMetadata* metadata);
 
 }  // namespace sonarmap::volume

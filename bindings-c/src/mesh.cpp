@@ -1,9 +1,6 @@
 // sonarmap_mesh_*: a library-owned copy of a mesh and its accessors.
-#include <filesystem>
-
 #include "bindings-c/src/handles.hpp"
 #include "io/mesh_writers.hpp"
-#include "io/ply.hpp"
 
 using sonarmap::c_api::Fail;
 using sonarmap::c_api::Guard;
@@ -55,12 +52,9 @@ sonarmap_status sonarmap_mesh_triangles(sonarmap_mesh mesh, const int32_t** indi
 sonarmap_status sonarmap_mesh_save(sonarmap_mesh mesh, const char* path) {
     return Guard(mesh, "sonarmap_mesh_save", [&](std::string* error) {
         if (path == nullptr) return Fail(SONARMAP_INVALID_ARGUMENT, "path is NULL", error);
-        const std::string extension = std::filesystem::path(path).extension().string();
-        if (extension == ".ply") return Report(sonarmap::io::WritePlyMesh(path, mesh->mesh), error);
-        if (extension == ".obj") return Report(sonarmap::io::WriteObjMesh(path, mesh->mesh), error);
-        if (extension == ".stl") return Report(sonarmap::io::WriteStlMesh(path, mesh->mesh), error);
-        return Fail(SONARMAP_INVALID_ARGUMENT,
-                    std::string(path) + ": unknown mesh format (use .ply, .obj or .stl)", error);
+        const std::string problem = sonarmap::io::MeshFormatProblem(path);
+        if (!problem.empty()) return Fail(SONARMAP_INVALID_ARGUMENT, problem, error);
+        return Report(sonarmap::io::WriteMesh(path, mesh->mesh), error);
     });
 }
 

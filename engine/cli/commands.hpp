@@ -21,6 +21,7 @@ constexpr int kExitInternal = 3;  // a bug
 void AddSimulateCommand(CLI::App& app, CommandList* commands);
 void AddOdometryCommand(CLI::App& app, CommandList* commands);
 void AddIntegrateCommand(CLI::App& app, CommandList* commands);
+void AddMeshCommand(CLI::App& app, CommandList* commands);
 void AddMapCommand(CLI::App& app, CommandList* commands);
 void AddEvalCommand(CLI::App& app, CommandList* commands);
 void AddRenderCommand(CLI::App& app, CommandList* commands);

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
     AddSimulateCommand(app, &commands);
     AddOdometryCommand(app, &commands);
     AddIntegrateCommand(app, &commands);
+    AddMeshCommand(app, &commands);
     AddMapCommand(app, &commands);
     AddEvalCommand(app, &commands);
     AddRenderCommand(app, &commands);

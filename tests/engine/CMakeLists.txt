@@ -22,14 +22,17 @@ if(Python3_Interpreter_FOUND)
     add_test(NAME cli.eval_georef
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_eval_georef.sh $<TARGET_FILE:sonarmap>)
     set_tests_properties(cli.eval_georef PROPERTIES TIMEOUT 120)
+    # sonarmap mesh: a saved map meshed again (formats, gates, sidecar); damaged maps refused.
+    add_test(NAME cli.mesh COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_mesh.sh $<TARGET_FILE:sonarmap>)
+    set_tests_properties(cli.mesh PROPERTIES TIMEOUT 120)
     # .sonar: convert, map FILE.sonar, damaged input, listen + replay over 127.0.0.1.
     add_test(NAME cli.sonar
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sonar.sh $<TARGET_FILE:sonarmap>
                      ${SONARMAP_ROOT_DIR}/tests/data/ship_short.sonar)
     set_tests_properties(cli.sonar PROPERTIES TIMEOUT 600)
-    # scripts/fuzz_inputs.py, a few fixed trials of three targets: the tool keeps working, and
+    # scripts/fuzz_inputs.py, a few fixed trials of four targets: the tool keeps working, and
     # the readers survive what it does to their files (the long runs: docs/dataset.md).
-    foreach(target map sonar config)
+    foreach(target map sonar config vdb)
         add_test(NAME cli.fuzz_inputs_${target}
                  COMMAND ${Python3_EXECUTABLE} ${SONARMAP_ROOT_DIR}/scripts/fuzz_inputs.py
                          --binary $<TARGET_FILE:sonarmap> --target ${target} --trials 8 --seed 1

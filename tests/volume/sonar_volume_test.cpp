@@ -7,11 +7,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <utility>
 
 #include "synthetic_scans.hpp"
+#include "volume/grid_handle.hpp"
+#include "volume/vdb_io.hpp"
 
 namespace sonarmap::volume {
 namespace {
@@ -283,6 +288,75 @@ TEST(SonarVolume, VdbRoundTripKeepsGridsAndMetadata) {
     const Result<SonarVolume> missing = SonarVolume::Load(path);
     ASSERT_FALSE(missing.ok());
     EXPECT_NE(missing.status().message().find(path), std::string::npos);
+}
+
+// A map file that was cut short or changed after it was written is refused, naming the file,
+// before OpenVDB parses it: OpenVDB checks nothing itself, and a flipped byte in a leaf's data
+// made it crash (scripts/fuzz_inputs.py --target vdb). Files whose grids disagree with their
+// metadata are refused too.
+TEST(SonarVolume, DamagedOrInconsistentVdbFilesAreClearErrors) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Raycaster truth = MakeRaycaster(testing::WallMesh(5.0, 6.0));
+    SonarVolume volume = MakeVolume(VolumeConfig{});
+    const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    ASSERT_TRUE(volume.Integrate(RenderScan(truth, sensor, T, 0), T).ok());
+    const std::string dir = ::testing::TempDir() + "/vdb_damage_" + std::to_string(::getpid());
+    ASSERT_EQ(std::system(("mkdir -p " + dir).c_str()), 0);
+    const std::string good = dir + "/good.vdb";
+    ASSERT_TRUE(volume.Save(good).ok());
+    std::string bytes;
+    {
+        std::ifstream in(good, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    ASSERT_GT(bytes.size(), 1000u);
+    // The checksum line other VDB tools never read.
+    EXPECT_EQ(bytes.substr(bytes.size() - 24, 15), "SONARMAP-CRC32:");
+    EXPECT_TRUE(SonarVolume::Load(good).ok());
+    const auto write = [&](const std::string& name, const std::string& data) {
+        std::ofstream(dir + "/" + name, std::ios::binary) << data;
+        return dir + "/" + name;
+    };
+    const auto refused = [](const std::string& path, const std::string& why) {
+        const Result<SonarVolume> loaded = SonarVolume::Load(path);
+        if (loaded.ok()) return ::testing::AssertionFailure() << path << " was read";
+        const std::string& message = loaded.status().message();
+        if (message.find(path) == std::string::npos || message.find(why) == std::string::npos) {
+            return ::testing::AssertionFailure() << message;
+        }
+        return ::testing::AssertionSuccess();
+    };
+    std::string flipped = bytes;
+    flipped[bytes.size() / 2] ^= 0x10;  // inside the grids' data
+    EXPECT_TRUE(refused(write("flipped.vdb", flipped), "damaged: the checksum"));
+    EXPECT_TRUE(refused(write("cut.vdb", bytes.substr(0, bytes.size() / 2)), "cut short"));
+    EXPECT_TRUE(refused(write("no_trailer.vdb", bytes.substr(0, bytes.size() - 24)), "cut short"));
+    EXPECT_TRUE(refused(write("empty.vdb", ""), "cut short"));
+    std::string bad_digits = bytes;
+    bad_digits.replace(bytes.size() - 9, 8, "zzzzzzzz");
+    EXPECT_TRUE(refused(write("digits.vdb", bad_digits), "unreadable checksum"));
+    EXPECT_TRUE(refused(dir + "/missing.vdb", "no such file"));
+
+    // Checksums that match, over grids the metadata does not describe.
+    const auto written = [&](const std::string& name, double grid_voxel_m, VdbMetadata meta) {
+        const GridsPtr grids = CreateGrids(grid_voxel_m, 0.3f);
+        EXPECT_TRUE(WriteVdb(dir + "/" + name, *grids, meta).ok());
+        return dir + "/" + name;
+    };
+    VdbMetadata meta;
+    meta.sonarmap_version = "test";
+    meta.voxel_size_m = 0.1;
+    meta.truncation_m = 0.3;
+    meta.sensor = sensor;
+    EXPECT_TRUE(SonarVolume::Load(written("consistent.vdb", 0.1, meta)).ok());
+    EXPECT_TRUE(refused(written("sizes.vdb", 0.2, meta), "has 0.200000 m voxels, the metadata"));
+    VdbMetadata nan_size = meta;
+    nan_size.voxel_size_m = std::nan("");
+    EXPECT_TRUE(refused(written("nan_size.vdb", 0.1, nan_size), "sonarmap_voxel_size_m is nan"));
+    VdbMetadata no_sensor = meta;
+    no_sensor.sensor.width = 0;
+    EXPECT_TRUE(refused(written("sensor.vdb", 0.1, no_sensor), "sensor model"));
+    ASSERT_EQ(std::system(("rm -rf " + dir).c_str()), 0);
 }
 
 TEST(SonarVolume, BadArgumentsGiveClearErrors) {

@@ -224,7 +224,9 @@ SONARMAP_API sonarmap_status sonarmap_engine_save(sonarmap_engine engine, const 
 SONARMAP_API sonarmap_status sonarmap_engine_save_trajectory(sonarmap_engine engine,
                                                              const char* path);
 
-/* The volume as an OpenVDB file (.vdb). SONARMAP_WRONG_STATE when the volume is off. */
+/* The volume as an OpenVDB file (.vdb), atomically, ending in sonarmap's checksum line (other
+ * VDB tools never read it; `sonarmap mesh` refuses a file whose checksum does not match).
+ * SONARMAP_WRONG_STATE when the volume is off. */
 SONARMAP_API sonarmap_status sonarmap_engine_save_map(sonarmap_engine engine, const char* path);
 
 /* Extracts the volume's current surface as a new mesh handle (*mesh_out, released by the
