@@ -73,6 +73,10 @@ bool LoopClosureConfig::IsValid(std::string* why) const {
     if (!(no_gravity_degenerate_ratio >= 0.0 && no_gravity_degenerate_ratio < 1.0)) {
         problem = "no_gravity_degenerate_ratio must be in [0, 1)";
     }
+    if (!(cross_check_max_m > 0.0 && std::isfinite(cross_check_max_m)) ||
+        !(cross_check_max_deg > 0.0 && std::isfinite(cross_check_max_deg))) {
+        problem = "cross_check_max_m and cross_check_max_deg must be finite and positive";
+    }
     if (!(no_gravity_final_voxel_m >= 0.0 && std::isfinite(no_gravity_final_voxel_m))) {
         problem = "no_gravity_final_voxel_m must be finite and not negative";
     }
@@ -434,6 +438,11 @@ std::vector<LoopCandidate> LoopCloser::Process(
         LoopCandidate candidate =
             Verify(keyframes, T_world_keyframe, path_length_m[query] - path_length_m[target], query,
                    target);
+        if (candidate.accepted && config_.no_gravity_cross_check &&
+            !config_.gravity_aligned_keyframes) {
+            CrossCheck(keyframes, T_world_keyframe, path_length_m[query] - path_length_m[target],
+                       &candidate);
+        }
         std::vector<LoopCandidate> released;
         if (candidate.accepted && dense) {
             const std::string why = DenseDisagreement(candidate, T_world_keyframe);
@@ -474,6 +483,42 @@ std::vector<LoopCandidate> LoopCloser::Process(
         }
     }
     return tried;
+}
+
+void LoopCloser::CrossCheck(const std::vector<frontend::Keyframe>& keyframes,
+                            const std::vector<Eigen::Isometry3d>& T_world_keyframe,
+                            double travelled_m, LoopCandidate* candidate) const {
+    const LoopCandidate reverse =
+        Verify(keyframes, T_world_keyframe, travelled_m, candidate->target, candidate->query);
+    candidate->iterations += reverse.iterations;
+    if (!reverse.accepted) {
+        candidate->accepted = false;
+        candidate->reason = "reverse match failed: " + reverse.reason;
+        return;
+    }
+    // Both as T_t_q.
+    const Eigen::Isometry3d& forward = candidate->T_target_query;
+    const Eigen::Isometry3d backward = reverse.T_target_query.inverse();
+    const Eigen::Isometry3d difference = forward.inverse() * backward;
+    const double off_m = difference.translation().norm();
+    const double off_deg = Eigen::AngleAxisd(difference.linear()).angle() * 180.0 / M_PI;
+    if (off_m > config_.cross_check_max_m || off_deg > config_.cross_check_max_deg) {
+        std::ostringstream text;
+        text.precision(3);
+        text << "reverse match disagrees by " << off_m << " m, " << off_deg << " deg";
+        candidate->accepted = false;
+        candidate->reason = text.str();
+        return;
+    }
+    Eigen::Isometry3d midpoint = Eigen::Isometry3d::Identity();
+    midpoint.linear() = Eigen::Quaterniond(forward.linear())
+                            .slerp(0.5, Eigen::Quaterniond(backward.linear()))
+                            .normalized()
+                            .toRotationMatrix();
+    midpoint.translation() = 0.5 * (forward.translation() + backward.translation());
+    candidate->T_target_query = midpoint;
+    candidate->cross_checked = true;
+    candidate->reason = "accepted (cross-checked)";
 }
 
 void LoopCloser::ReleaseCorroborated(const LoopCandidate& loop,

@@ -159,6 +159,21 @@ struct LoopClosureConfig {
     // neighbour, and 3 of the 14 true ones. Fusion's false loops are off by 2-3 deg
     // consistently: all 21 agreed with a neighbour, so with gravity lone loops are judged alone.
     bool hold_lone_loops_without_gravity = true;
+    // Without gravity_aligned_keyframes, a verified match is checked from the other side:
+    // keyframe t's points against q's submap (q-w..q, the keyframes so far), from the same
+    // estimate. That match must pass verification too, and the two must agree to
+    // cross_check_max_m / _deg, else the loop is rejected; the loop takes their midpoint. The
+    // sonar-only false loops are off in roll by the target submap's bend (the odometry's roll
+    // wobble, docs/benchmarks.md "Session 32"); q's submap is bent independently. Sonar PGO
+    // (`--no-volume`), the fifteen runs of seeds 1-3, off -> on: 318 loops (17 false) -> 289
+    // (4 false); ATE within 0.03 m on the caves and the cavern; the pier's loops mostly go (its
+    // reverse matches do not converge), pier_s2 13 -> 3 loops, ATE 0.47 -> 1.96 m. With the
+    // forward match standing alone where the reverse fails: 321 (8 false). Verification time
+    // about doubles on the caves (700 m cave 19.5 -> 38.6 s, a background thread)
+    // (docs/benchmarks.md, "Session 36").
+    bool no_gravity_cross_check = true;
+    double cross_check_max_m = 0.3;
+    double cross_check_max_deg = 2.0;
     int min_points = 500;  // a keyframe with fewer points is not matched
     double effective_points =
         50.0;  // independent points the ICP evidence counts as (LoopInformation)
@@ -186,7 +201,9 @@ struct LoopCandidate {
     int iterations = 0;
     double verify_s = 0.0;  // steady-clock time of its verification (set by LoopCloser::Process)
     bool held = false;      // verified, waiting for a second loop to agree (Eq. C, header)
-    bool pruned = false;    // accepted, then taken out of the pose graph (engine/loop_graph.hpp)
+    // no_gravity_cross_check: the reverse match passed and the pose is the midpoint of both.
+    bool cross_checked = false;
+    bool pruned = false;  // accepted, then taken out of the pose graph (engine/loop_graph.hpp)
     // Information of the pose graph's loop error [e_p; e_q] (backend/pose_graph.hpp) from the
     // ICP Hessian: weak where the geometry could slide or roll (see LoopInformation).
     Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Identity();
@@ -235,6 +252,13 @@ class LoopCloser {
     LoopCandidate Verify(const std::vector<frontend::Keyframe>& keyframes,
                          const std::vector<Eigen::Isometry3d>& T_world_keyframe, double travelled_m,
                          int query, int target) const;
+
+    // no_gravity_cross_check for a verified candidate (LoopClosureConfig; Process calls it
+    // without gravity; exposed for tests): the reverse match may reject the candidate or move
+    // its pose to the midpoint of both matches.
+    void CrossCheck(const std::vector<frontend::Keyframe>& keyframes,
+                    const std::vector<Eigen::Isometry3d>& T_world_keyframe, double travelled_m,
+                    LoopCandidate* candidate) const;
 
     // Remembers an accepted loop for the region rule and Eq. (C) (Process does it for its own).
     void Remember(const AcceptedLoop& loop) { accepted_.push_back(loop); }

@@ -338,5 +338,12 @@ int main(int argc, char** argv) {
         args.query, args.target, args.windows.c_str(), args.ranges.c_str(), c.reason.c_str(),
         c.inlier_ratio, c.overlap, e.norm(),
         Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, e.x(), e.y(), e.z());
+    // Machine-readable: the match's and the true T_t_q (tx ty tz qx qy qz qw each).
+    for (const Eigen::Isometry3d* T : {&c.T_target_query, &true_relative}) {
+        const Eigen::Quaterniond q(T->linear());
+        std::printf("%s %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n",
+                    T == &true_relative ? "true" : "match", T->translation().x(),
+                    T->translation().y(), T->translation().z(), q.x(), q.y(), q.z(), q.w());
+    }
     return 0;
 }

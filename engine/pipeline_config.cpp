@@ -206,6 +206,8 @@ const std::pair<const char*, double LoopConfig::*> kLoopReals[] = {
     {"refine_max_m", &LoopConfig::refine_max_m},
     {"degenerate_ratio", &LoopConfig::degenerate_ratio},
     {"no_gravity_degenerate_ratio", &LoopConfig::no_gravity_degenerate_ratio},
+    {"cross_check_max_m", &LoopConfig::cross_check_max_m},
+    {"cross_check_max_deg", &LoopConfig::cross_check_max_deg},
 };
 const std::pair<const char*, int LoopConfig::*> kLoopIntegers[] = {
     {"min_keyframe_gap", &LoopConfig::min_keyframe_gap},
@@ -234,6 +236,9 @@ Status ParseLoopClosure(const YAML::Node& node, const std::string& where,
         if (key == "hold_lone_loops_without_gravity") {
             known = true;
             ok = Scalar(entry.second, &loops->hold_lone_loops_without_gravity);
+        } else if (key == "no_gravity_cross_check") {
+            known = true;
+            ok = Scalar(entry.second, &loops->no_gravity_cross_check);
         } else if (key == "refine_surfaces") {
             known = true;
             ok = Scalar(entry.second, &loops->refine_surfaces);
@@ -317,6 +322,7 @@ nlohmann::json GraphConfigJson(const LoopGraphConfig& graph) {
     for (const auto& [name, field] : kLoopIntegers) loops[name] = graph.loops.*field;
     loops["voxel_sizes_m"] = graph.loops.voxel_sizes_m;
     loops["hold_lone_loops_without_gravity"] = graph.loops.hold_lone_loops_without_gravity;
+    loops["no_gravity_cross_check"] = graph.loops.no_gravity_cross_check;
     loops["refine_surfaces"] = graph.loops.refine_surfaces;
     return j;
 }

@@ -537,6 +537,9 @@ TEST_F(LoopClosureTest, WithoutGravityALoneLoopIsHeldUntilASecondAgrees) {
     LoopClosureConfig config;  // gravity_aligned_keyframes false: sonar-only keyframes
     config.min_keyframe_gap = 5;
     config.min_time_gap_s = 0.0;
+    // These loops join keyframes of one pass, and the keyframes before q cannot see what t saw:
+    // the reverse match of the cross-check fails on them (it has its own test, below).
+    config.no_gravity_cross_check = false;
     LoopCloser closer(config);
     const auto first = closer.Process(keyframes, estimate, path, 20);
     ASSERT_FALSE(first.empty());
@@ -804,6 +807,74 @@ TEST(LoopDegeneracyTest, WithoutGravityADegenerateRollIsTurnedBack) {
         EXPECT_FALSE(broken.IsValid(&why));
         EXPECT_EQ(why.rfind("degenerate_ratio", 0), 0u) << why;
     }
+}
+
+// no_gravity_cross_check: a target keyframe whose estimate is rolled against its neighbours
+// bends its submap, and the forward match inherits the roll (the sonar-only false loops,
+// docs/benchmarks.md "Session 32"). The reverse match, the target's own points against the
+// query's submap, does not: a bend past cross_check_max_deg is rejected, a smaller one halved
+// by the midpoint, and a straight one left near the truth.
+TEST_F(LoopClosureTest, WithoutGravityTheReverseMatchCatchesABentTargetSubmap) {
+    Inbound in = RenderInboundWithPath();
+    const int target = 10;
+    // The way out past the target: eleven keyframes 4 s (1.4 m) apart, the last the nearest.
+    double nearest_s = 0.0, best = 1e9;
+    for (const StampedPose& s : scene_->T_world_sonar.poses()) {
+        if (s.stamp_s < 500.0) continue;
+        const double d = (s.pose.translation() - in.truth[target].translation()).norm();
+        if (d < best) best = d, nearest_s = s.stamp_s;
+    }
+    for (int i = 10; i >= 0; --i) {
+        const double stamp = nearest_s - 4.0 * i;
+        in.truth.push_back(*scene_->T_world_sonar.Interpolate(stamp));
+        in.keyframes.push_back(Render(in.truth.back(), stamp, 200 + i));
+        in.estimate.push_back(in.truth.back());
+        in.path_m.push_back(700.0 + 1.4 * (10 - i));
+    }
+    const int query = static_cast<int>(in.keyframes.size()) - 1;
+    LoopClosureConfig config;  // sonar-only keyframes
+    // t's submap: inbound 0..20 (q = 31 is more than the gap away); q's: outbound 21..31 only.
+    config.min_keyframe_gap = 11;
+    config.no_gravity_cross_check = true;
+    const LoopCloser closer(config);
+    const Eigen::Isometry3d true_relative = in.truth[target].inverse() * in.truth[query];
+    const auto error_deg = [&](const LoopCandidate& loop) {
+        return AngleDeg(true_relative.inverse() * loop.T_target_query);
+    };
+    double forward_deg[3] = {0, 0, 0}, checked_deg[3] = {0, 0, 0};
+    const double bends[3] = {0.0, 1.5, 3.0};
+    for (int b = 0; b < 3; ++b) {
+        std::vector<Eigen::Isometry3d> estimate = in.estimate;
+        estimate[target] = in.truth[target] * Rolled(bends[b]);  // about the boresight
+        const LoopCandidate forward = closer.Verify(in.keyframes, estimate, 700.0, query, target);
+        ASSERT_TRUE(forward.accepted) << bends[b] << " deg: " << forward.reason;
+        LoopCandidate checked = forward;
+        closer.CrossCheck(in.keyframes, estimate, 700.0, &checked);
+        forward_deg[b] = error_deg(forward);
+        checked_deg[b] = error_deg(checked);
+        std::printf("bend %.1f deg: forward %.2f deg off, cross-checked %.2f deg (%s)\n", bends[b],
+                    forward_deg[b], checked_deg[b], checked.reason.c_str());
+        if (b < 2) {
+            EXPECT_TRUE(checked.accepted) << checked.reason;
+            EXPECT_TRUE(checked.cross_checked);
+        } else {
+            EXPECT_FALSE(checked.accepted);
+            EXPECT_NE(checked.reason.find("reverse match disagrees"), std::string::npos)
+                << checked.reason;
+        }
+    }
+    EXPECT_LT(checked_deg[0], 0.5);
+    EXPECT_GT(forward_deg[1], 1.0) << "the premise: the bend reaches the forward match";
+    EXPECT_LT(checked_deg[1], 0.7 * forward_deg[1]);
+    // With gravity Process never cross-checks, and without the key neither does it.
+    LoopClosureConfig off = config;
+    off.no_gravity_cross_check = false;
+    std::vector<Eigen::Isometry3d> bent = in.estimate;
+    bent[target] = in.truth[target] * Rolled(3.0);
+    const std::vector<LoopCandidate> tried =
+        LoopCloser(off).Process(in.keyframes, bent, in.path_m, query);
+    ASSERT_FALSE(tried.empty());
+    for (const LoopCandidate& c : tried) EXPECT_FALSE(c.cross_checked);
 }
 
 TEST(SurfelMapTest, PrunedAndRememberedSearchesGiveTheNearestPoint) {

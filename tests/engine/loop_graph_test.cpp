@@ -521,6 +521,9 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
                                                   "  voxel_sizes_m: [0.4, 0.2, 0.1]\n"
                                                   "  min_inlier_ratio: 0.7\n"
                                                   "  hold_lone_loops_without_gravity: false\n"
+                                                  "  no_gravity_cross_check: false\n"
+                                                  "  cross_check_max_deg: 1.5\n"
+                                                  "  cross_check_max_m: 0.2\n"
                                                   "  min_points: 100\n"
                                                   "  effective_points: 20\n"));
     ASSERT_TRUE(good.ok()) << good.status().ToString();
@@ -533,6 +536,9 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
     EXPECT_EQ(loops.voxel_sizes_m, (std::vector<double>{0.4, 0.2, 0.1}));
     EXPECT_DOUBLE_EQ(loops.min_inlier_ratio, 0.7);
     EXPECT_FALSE(loops.hold_lone_loops_without_gravity);
+    EXPECT_FALSE(loops.no_gravity_cross_check);
+    EXPECT_DOUBLE_EQ(loops.cross_check_max_deg, 1.5);
+    EXPECT_DOUBLE_EQ(loops.cross_check_max_m, 0.2);
     EXPECT_EQ(loops.min_points, 100);
     EXPECT_DOUBLE_EQ(loops.effective_points, 20.0);
     const backend::LoopClosureConfig defaults;
@@ -594,6 +600,10 @@ TEST(LoopGraphConfigTest, LoopClosureKeysAreReadAndChecked) {
                  "query_voxel_m must be finite and not negative");
     expect_error("degenerate.yaml", "loop_closure: {no_gravity_degenerate_ratio: 1.5}\n",
                  "no_gravity_degenerate_ratio must be in [0, 1)");
+    expect_error("cross_check.yaml", "loop_closure: {cross_check_max_deg: 0}\n",
+                 "cross_check_max_m and cross_check_max_deg must be finite and positive");
+    expect_error("cross_check_flag.yaml", "loop_closure: {no_gravity_cross_check: maybe}\n",
+                 "'graph.loop_closure.no_gravity_cross_check': bad value");
 }
 
 // report.json's "config.graph" (GraphConfigJson) is a graph config: each key, changed on its
@@ -620,7 +630,7 @@ TEST(LoopGraphConfigTest, TheReportsGraphSettingsLoadBackKeyByKey) {
     for (const auto& [key, value] : defaults["loop_closure"].items()) {
         keys.emplace_back("loop_closure", key);
     }
-    EXPECT_EQ(keys.size(), 20u + 36u) << "every graph and loop closure setting is reported";
+    EXPECT_EQ(keys.size(), 20u + 39u) << "every graph and loop closure setting is reported";
     for (const auto& [section, key] : keys) {
         nlohmann::json edited = defaults;
         nlohmann::json& slot = section.empty() ? edited[key] : edited[section][key];
