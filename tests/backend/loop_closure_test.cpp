@@ -866,15 +866,24 @@ TEST_F(LoopClosureTest, WithoutGravityTheReverseMatchCatchesABentTargetSubmap) {
     EXPECT_LT(checked_deg[0], 0.5);
     EXPECT_GT(forward_deg[1], 1.0) << "the premise: the bend reaches the forward match";
     EXPECT_LT(checked_deg[1], 0.7 * forward_deg[1]);
-    // With gravity Process never cross-checks, and without the key neither does it.
-    LoopClosureConfig off = config;
+    // Process runs the cross-check on its candidates without gravity, and never with gravity
+    // or without the key.
+    const auto cross_checks = [&](const LoopClosureConfig& c) {
+        const std::vector<LoopCandidate> tried =
+            LoopCloser(c).Process(in.keyframes, in.estimate, in.path_m, query);
+        EXPECT_FALSE(tried.empty());
+        bool any = false;
+        for (const LoopCandidate& t : tried) {
+            any |= t.cross_checked || t.reason.find("reverse match") != std::string::npos;
+        }
+        return any;
+    };
+    EXPECT_TRUE(cross_checks(config));
+    LoopClosureConfig off = config, gravity = config;
     off.no_gravity_cross_check = false;
-    std::vector<Eigen::Isometry3d> bent = in.estimate;
-    bent[target] = in.truth[target] * Rolled(3.0);
-    const std::vector<LoopCandidate> tried =
-        LoopCloser(off).Process(in.keyframes, bent, in.path_m, query);
-    ASSERT_FALSE(tried.empty());
-    for (const LoopCandidate& c : tried) EXPECT_FALSE(c.cross_checked);
+    gravity.gravity_aligned_keyframes = true;
+    EXPECT_FALSE(cross_checks(off));
+    EXPECT_FALSE(cross_checks(gravity));
 }
 
 TEST(SurfelMapTest, PrunedAndRememberedSearchesGiveTheNearestPoint) {
