@@ -14,6 +14,10 @@ scan image of the wrong size), then runs one command on it:
              (the odometry config and the pose graph's, as a run writes them)
   vdb        sonarmap mesh MAP.vdb --out FILE (.ply, .obj or .stl) on a damaged copy of the
              map.vdb an integrate of the dataset writes
+  vdb_resigned
+             the same, with the map's checksum line computed again after the damage: a file
+             changed on purpose, which only the reading in a child process (core/isolated.hpp)
+             keeps from crashing or hanging sonarmap
 
 A trial fails when the command crashes (a signal), hangs (--timeout), exits non-zero without a
 message, exits 0 with a non-finite pose in its trajectory, or, when --binary is a sanitizer
@@ -143,7 +147,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--binary', default='build/release/bin/sonarmap')
     parser.add_argument('--target', choices=['map', 'odometry', 'integrate', 'sonar', 'config',
-                                                       'vdb'],
+                                             'vdb', 'vdb_resigned'],
                         default='map')
     parser.add_argument('--trials', type=int, default=200)
     parser.add_argument('--seed', type=int, default=1)
@@ -170,7 +174,7 @@ def main():
         shutil.copy(os.path.join(configs, 'odometry_config.yaml'),
                     os.path.join(configs, 'odometry.yaml'))
     mapped = os.path.join(args.work, 'mapped')
-    if args.target == 'vdb' and not os.path.isdir(mapped):
+    if args.target.startswith('vdb') and not os.path.isdir(mapped):
         subprocess.run([binary, 'integrate', clean, '--poses',
                         os.path.join(clean, 'groundtruth.tum'), '--out', mapped, '--voxel-m',
                         '0.2', '--quiet'], check=True, stdout=subprocess.DEVNULL)
@@ -194,10 +198,17 @@ def main():
                        '--quiet', '--mode', rng.choice(['sonar', 'fusion']),
                        '--config', os.path.join(case, 'odometry.yaml'),
                        '--graph-config', os.path.join(case, 'graph.yaml')]
-        elif args.target == 'vdb':
+        elif args.target.startswith('vdb'):
             os.makedirs(case)
             source = os.path.join(case, 'map.vdb')
-            data, how = mutate_bytes(rng, open(os.path.join(mapped, 'map.vdb'), 'rb').read())
+            data = open(os.path.join(mapped, 'map.vdb'), 'rb').read()
+            if args.target == 'vdb_resigned':
+                # The last line is b'SONARMAP-CRC32:xxxxxxxx\n' (24 bytes, volume/vdb_io.cpp).
+                data, how = mutate_bytes(rng, data[:-24])
+                data += b'SONARMAP-CRC32:%08x\n' % (zlib.crc32(data) & 0xffffffff)
+                how += ', checksum recomputed'
+            else:
+                data, how = mutate_bytes(rng, data)
             with open(source, 'wb') as f:
                 f.write(data)
             os.makedirs(out)

@@ -1,5 +1,6 @@
 #include "volume/vdb_io.hpp"
 
+#include <openvdb/io/Stream.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -11,9 +12,11 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <new>
 #include <string>
 #include <vector>
 
+#include "core/isolated.hpp"
 #include "volume/grid_handle.hpp"
 #include "volume/grids.hpp"
 
@@ -85,6 +88,16 @@ bool Crc32OfPrefix(std::istream& in, std::uint64_t length, std::uint32_t* crc_ou
     return true;
 }
 
+std::uint32_t Crc32(const std::vector<char>& bytes) {
+    uLong crc = crc32(0L, Z_NULL, 0);
+    for (size_t at = 0; at < bytes.size();) {
+        const size_t n = std::min<size_t>(bytes.size() - at, 1u << 30);
+        crc = crc32(crc, reinterpret_cast<const Bytef*>(bytes.data() + at), static_cast<uInt>(n));
+        at += n;
+    }
+    return static_cast<std::uint32_t>(crc);
+}
+
 Status AppendTrailer(const std::string& tmp, const std::string& path) {
     std::error_code ec;
     const std::uint64_t size = std::filesystem::file_size(tmp, ec);
@@ -104,17 +117,29 @@ Status AppendTrailer(const std::string& tmp, const std::string& path) {
     return Status::Ok();
 }
 
-// The file must end in the trailer of a checksum that matches: a map that was cut short or
-// changed after sonarmap wrote it is refused before OpenVDB parses a byte of it.
-Status CheckTrailer(const std::string& path) {
+// The bytes of the map file before its trailer, read once. The file must end in the trailer of
+// a checksum that matches: a map that was cut short or changed after sonarmap wrote it is
+// refused before OpenVDB parses a byte of it.
+Status ReadCheckedBytes(const std::string& path, std::vector<char>* bytes) {
     std::error_code ec;
     const std::uint64_t size = std::filesystem::file_size(path, ec);
     std::ifstream in(path, std::ios::binary);
     if (ec || !in) return IoError(path + ": cannot read");
-    char trailer[kTrailerLength];
-    if (size < kTrailerLength || !in.seekg(static_cast<std::streamoff>(size - kTrailerLength)) ||
-        !in.read(trailer, static_cast<std::streamsize>(kTrailerLength)) ||
-        std::string(trailer, kTagLength) != kTrailerTag || trailer[kTrailerLength - 1] != '\n') {
+    if (size < kTrailerLength) {
+        return ParseError(path +
+                          ": no sonarmap checksum at its end: the file was cut short, or "
+                          "sonarmap did not write it");
+    }
+    try {
+        bytes->resize(static_cast<size_t>(size));
+    } catch (const std::bad_alloc&) {
+        return OutOfRange(path + ": " + std::to_string(size) + " bytes do not fit in memory");
+    }
+    if (!in.read(bytes->data(), static_cast<std::streamsize>(size))) {
+        return IoError(path + ": cannot read its " + std::to_string(size) + " bytes");
+    }
+    const char* trailer = bytes->data() + size - kTrailerLength;
+    if (std::string(trailer, kTagLength) != kTrailerTag || trailer[kTrailerLength - 1] != '\n') {
         return ParseError(path +
                           ": no sonarmap checksum at its end: the file was cut short, or "
                           "sonarmap did not write it");
@@ -122,17 +147,126 @@ Status CheckTrailer(const std::string& path) {
     const std::string digits(trailer + kTagLength, 8);
     char* end = nullptr;
     const unsigned long stored = std::strtoul(digits.c_str(), &end, 16);
-    std::uint32_t crc = 0;
-    if (end != digits.c_str() + 8 || !Crc32OfPrefix(in, size - kTrailerLength, &crc)) {
+    if (end != digits.c_str() + 8) {
         return ParseError(path + ": unreadable checksum '" + digits + "' at its end");
     }
+    bytes->resize(static_cast<size_t>(size - kTrailerLength));
+    const std::uint32_t crc = Crc32(*bytes);
     if (crc != stored) {
         char text[128];
         std::snprintf(text, sizeof(text),
                       ": damaged: the checksum of its %llu bytes is %08x, its end says %s",
-                      static_cast<unsigned long long>(size - kTrailerLength),
-                      static_cast<unsigned>(crc), digits.c_str());
+                      static_cast<unsigned long long>(bytes->size()), static_cast<unsigned>(crc),
+                      digits.c_str());
         return ParseError(path + text);
+    }
+    return Status::Ok();
+}
+
+// A read-only, seekable stream buffer over bytes the caller keeps alive (no copy).
+class MemoryBuffer : public std::streambuf {
+  public:
+    explicit MemoryBuffer(const std::vector<char>& bytes) {
+        char* begin = const_cast<char*>(bytes.data());  // never written: no overflow/putback
+        setg(begin, begin, begin + bytes.size());
+    }
+
+  protected:
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir,
+                     std::ios_base::openmode which) override {
+        if (!(which & std::ios_base::in)) return pos_type(off_type(-1));
+        const off_type base = dir == std::ios_base::beg   ? 0
+                              : dir == std::ios_base::cur ? gptr() - eback()
+                                                          : egptr() - eback();
+        return seekpos(pos_type(base + off), which);
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
+        const off_type at = off_type(pos);
+        if (!(which & std::ios_base::in) || at < 0 || at > egptr() - eback()) {
+            return pos_type(off_type(-1));
+        }
+        setg(eback(), eback() + at, egptr());
+        return pos;
+    }
+};
+
+// OpenVDB's reading of `bytes` (the file's, checksum checked) and sonarmap's checks of what it
+// read. OpenVDB itself validates little: run it where a crash cannot hurt first (ReadVdb).
+Status ParseVdb(const std::string& path, const std::vector<char>& bytes, Grids* grids,
+                VdbMetadata* metadata) {
+    try {
+        MemoryBuffer buffer(bytes);
+        std::istream in(&buffer);
+        openvdb::io::Stream stream(in, /*delayLoad=*/false);
+        const openvdb::MetaMap::Ptr meta = stream.getMetadata();
+        const openvdb::GridPtrVecPtr all = stream.getGrids();
+        if (!meta || !all) return ParseError(path + ": OpenVDB read no grids or metadata");
+        Grids g;
+        for (const char* name : {"tsdf", "weight", "occupancy"}) {
+            openvdb::FloatGrid::Ptr found;
+            for (const openvdb::GridBase::Ptr& base : *all) {
+                if (!base || base->getName() != name) continue;
+                if (found) return ParseError(path + ": two grids named \"" + name + "\"");
+                found = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+                if (!found) {
+                    return ParseError(path + ": grid \"" + name + "\" is not a float grid");
+                }
+            }
+            if (!found) return ParseError(path + ": no grid \"" + name + "\"");
+            (std::string(name) == "tsdf"     ? g.tsdf
+             : std::string(name) == "weight" ? g.weight
+                                             : g.occupancy) = found;
+        }
+        VdbMetadata m;
+        const auto version = meta->getMetadata<openvdb::StringMetadata>("sonarmap_version");
+        if (!version) return ParseError(path + ": not a sonarmap map (no sonarmap_version)");
+        m.sonarmap_version = version->value();
+        double v[13];
+        const char* keys[13] = {"voxel_size_m",
+                                "truncation_m",
+                                "sensor_width",
+                                "sensor_height",
+                                "sensor_fov_horizontal_deg",
+                                "sensor_fov_vertical_deg",
+                                "sensor_beam_width_horizontal_deg",
+                                "sensor_beam_width_vertical_deg",
+                                "sensor_range_min_m",
+                                "sensor_range_max_m",
+                                "sensor_range_scale_m",
+                                "sensor_rate_hz",
+                                "sensor_frequency_hz"};
+        for (int i = 0; i < 13; ++i) {
+            if (!GetDouble(*meta, keys[i], &v[i])) {
+                return ParseError(path + ": metadata key sonarmap_" + keys[i] + " is missing");
+            }
+        }
+        m.voxel_size_m = v[0], m.truncation_m = v[1];
+        m.sensor.width = static_cast<int>(v[2]), m.sensor.height = static_cast<int>(v[3]);
+        m.sensor.fov_horizontal_deg = v[4], m.sensor.fov_vertical_deg = v[5];
+        m.sensor.beam_width_horizontal_deg = v[6], m.sensor.beam_width_vertical_deg = v[7];
+        m.sensor.range_min_m = v[8], m.sensor.range_max_m = v[9];
+        m.sensor.range_scale_m = v[10], m.sensor.rate_hz = v[11], m.sensor.frequency_hz = v[12];
+        if (!(m.voxel_size_m > 0.0) || !std::isfinite(m.voxel_size_m)) {
+            return ParseError(path + ": metadata sonarmap_voxel_size_m is " +
+                              std::to_string(m.voxel_size_m) + ", expected a size > 0 m");
+        }
+        for (const auto* grid : {g.tsdf.get(), g.weight.get(), g.occupancy.get()}) {
+            const std::string problem = GridProblem(*grid, m.voxel_size_m);
+            if (!problem.empty()) return ParseError(path + ": " + problem);
+        }
+        for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it) {
+            if (it->first.rfind("extra_", 0) == 0) m.extra[it->first.substr(6)] = it->second->str();
+        }
+        *grids = g;
+        *metadata = m;
+    } catch (const std::bad_alloc&) {
+        return OutOfRange(path +
+                          ": reading it needs more memory than is available, or than a map of " +
+                          std::to_string(bytes.size()) + " bytes may need: damaged?");
+    } catch (const std::exception& e) {
+        return IoError(path + ": cannot read: " + e.what());
+    } catch (...) {
+        return IoError(path + ": cannot read: OpenVDB failed on it");
     }
     return Status::Ok();
 }
@@ -207,67 +341,26 @@ Status ReadVdb(const std::string& path, Grids* grids, VdbMetadata* metadata) {
     InitializeOpenVdb();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) return NotFound(path + ": no such file");
-    SONARMAP_RETURN_IF_ERROR(CheckTrailer(path));
-    try {
-        openvdb::io::File file(path);
-        file.open(/*delayLoad=*/false);  // all voxels read now, from the file just checked
-        const openvdb::MetaMap::Ptr meta = file.getMetadata();
-        Grids g;
-        for (const char* name : {"tsdf", "weight", "occupancy"}) {
-            if (!file.hasGrid(name)) return ParseError(path + ": no grid \"" + name + "\"");
-            auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid(name));
-            if (!grid) return ParseError(path + ": grid \"" + name + "\" is not a float grid");
-            (std::string(name) == "tsdf"     ? g.tsdf
-             : std::string(name) == "weight" ? g.weight
-                                             : g.occupancy) = grid;
-        }
-        file.close();
-        VdbMetadata m;
-        const auto version = meta->getMetadata<openvdb::StringMetadata>("sonarmap_version");
-        if (!version) return ParseError(path + ": not a sonarmap map (no sonarmap_version)");
-        m.sonarmap_version = version->value();
-        double v[13];
-        const char* keys[13] = {"voxel_size_m",
-                                "truncation_m",
-                                "sensor_width",
-                                "sensor_height",
-                                "sensor_fov_horizontal_deg",
-                                "sensor_fov_vertical_deg",
-                                "sensor_beam_width_horizontal_deg",
-                                "sensor_beam_width_vertical_deg",
-                                "sensor_range_min_m",
-                                "sensor_range_max_m",
-                                "sensor_range_scale_m",
-                                "sensor_rate_hz",
-                                "sensor_frequency_hz"};
-        for (int i = 0; i < 13; ++i) {
-            if (!GetDouble(*meta, keys[i], &v[i])) {
-                return ParseError(path + ": metadata key sonarmap_" + keys[i] + " is missing");
-            }
-        }
-        m.voxel_size_m = v[0], m.truncation_m = v[1];
-        m.sensor.width = static_cast<int>(v[2]), m.sensor.height = static_cast<int>(v[3]);
-        m.sensor.fov_horizontal_deg = v[4], m.sensor.fov_vertical_deg = v[5];
-        m.sensor.beam_width_horizontal_deg = v[6], m.sensor.beam_width_vertical_deg = v[7];
-        m.sensor.range_min_m = v[8], m.sensor.range_max_m = v[9];
-        m.sensor.range_scale_m = v[10], m.sensor.rate_hz = v[11], m.sensor.frequency_hz = v[12];
-        if (!(m.voxel_size_m > 0.0) || !std::isfinite(m.voxel_size_m)) {
-            return ParseError(path + ": metadata sonarmap_voxel_size_m is " +
-                              std::to_string(m.voxel_size_m) + ", expected a size > 0 m");
-        }
-        for (const auto* grid : {g.tsdf.get(), g.weight.get(), g.occupancy.get()}) {
-            const std::string problem = GridProblem(*grid, m.voxel_size_m);
-            if (!problem.empty()) return ParseError(path + ": " + problem);
-        }
-        for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it) {
-            if (it->first.rfind("extra_", 0) == 0) m.extra[it->first.substr(6)] = it->second->str();
-        }
-        *grids = g;
-        *metadata = m;
-    } catch (const std::exception& e) {
-        return IoError(path + ": cannot read: " + e.what());
-    }
-    return Status::Ok();
+    std::vector<char> bytes;
+    SONARMAP_RETURN_IF_ERROR(ReadCheckedBytes(path, &bytes));
+    // A checksum only says the bytes are the ones that were signed. Someone may have changed a
+    // map and signed it again, and OpenVDB's reader trusts every count and offset in a file:
+    // such a file made it crash (heap corruption), loop, or allocate without bound. So it first
+    // reads the bytes in a child process that may fail any way it likes, with a deadline (20
+    // times a normal read's ~25 ms per MB, plus 30 s) and a memory cap (its
+    // grids in memory are 3-6 times the file). Only bytes that read cleanly there are read
+    // here, the same way.
+    const double megabytes = static_cast<double>(bytes.size()) / 1e6;
+    IsolationLimits limits;
+    limits.timeout_s = 30.0 + 0.5 * megabytes;
+    limits.extra_memory_bytes = (size_t{1} << 30) + 16 * bytes.size();
+    SONARMAP_RETURN_IF_ERROR(RunIsolated(
+        path + ": damaged although its checksum matches: OpenVDB's reader", limits, [&]() {
+            Grids g;
+            VdbMetadata m;
+            return ParseVdb(path, bytes, &g, &m);
+        }));
+    return ParseVdb(path, bytes, grids, metadata);
 }
 
 }  // namespace sonarmap::volume

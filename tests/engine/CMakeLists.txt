@@ -40,4 +40,11 @@ if(Python3_Interpreter_FOUND)
                          --recording ${SONARMAP_ROOT_DIR}/tests/data/ship_short.sonar)
         set_tests_properties(cli.fuzz_inputs_${target} PROPERTIES TIMEOUT 300)
     endforeach()
+    # Maps damaged and signed again: trial 10 of seed 1 crashes OpenVDB's reader (it did, before
+    # ReadVdb read in a child process), so 12 trials.
+    add_test(NAME cli.fuzz_inputs_vdb_resigned
+             COMMAND ${Python3_EXECUTABLE} ${SONARMAP_ROOT_DIR}/scripts/fuzz_inputs.py
+                     --binary $<TARGET_FILE:sonarmap> --target vdb_resigned --trials 12 --seed 1
+                     --timeout 120 --work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_vdb_resigned)
+    set_tests_properties(cli.fuzz_inputs_vdb_resigned PROPERTIES TIMEOUT 300)
 endif()
