@@ -3,7 +3,7 @@
 # to compile; grids.hpp, voxel_update.hpp and block_updater.hpp are internal headers).
 sonarmap_component(volume
     SOURCES volume_config.cpp beam_cone.cpp cone_window.cpp surface_fit.cpp prepared_scan.cpp
-            block_classifier.cpp block_updater.cpp integrator.cpp multipath_filter.cpp meshing.cpp
+            block_classifier.cpp block_updater.cpp integrator.cpp multipath_filter.cpp shape_prior.cpp meshing.cpp
             vdb_io.cpp sonar_volume.cpp
     PUBLIC_DEPS sonarmap::core
     PRIVATE_DEPS OpenVDB::openvdb TBB::tbb ZLIB::ZLIB)

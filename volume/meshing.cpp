@@ -22,6 +22,9 @@ openvdb::FloatGrid::Ptr LeavesInBox(const Grids& grids, const Eigen::Vector3d& a
     using LeafT = openvdb::FloatTree::LeafNodeType;
     openvdb::FloatGrid::Ptr out = openvdb::FloatGrid::create(grid.background());
     out->setTransform(grid.transform().copy());
+    // volumeToMesh orients by the class: without the level-set class the normals of a box's
+    // mesh pointed into the surface, away from the sonar (tests/volume: the box test checks it).
+    out->setGridClass(grid.getGridClass());
     const openvdb::math::Transform& xform = grid.transform();
     const openvdb::CoordBBox box(
         xform.worldToIndexCellCentered(openvdb::Vec3d(a.x(), a.y(), a.z())),

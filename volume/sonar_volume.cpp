@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <unordered_set>
 
 #include "core/trajectory.hpp"
 #include "volume/beam_cone.hpp"
@@ -13,6 +14,7 @@
 #include "volume/integrator.hpp"
 #include "volume/multipath_filter.hpp"
 #include "volume/prepared_scan.hpp"
+#include "volume/shape_prior.hpp"
 #include "volume/vdb_io.hpp"
 
 #ifndef SONARMAP_VERSION
@@ -23,6 +25,15 @@ namespace sonarmap::volume {
 namespace {
 
 constexpr size_t kPruneIntervalScans = 100;  // prune(0) walks the whole tree: amortise it
+
+CylinderFitConfig CylinderConfig(const VolumeConfig& config) {
+    CylinderFitConfig fit;
+    fit.tolerance_m = config.cylinder_tolerance_m;
+    fit.min_area_m2 = config.cylinder_min_area_m2;
+    fit.min_arc_deg = config.cylinder_min_arc_deg;
+    fit.max_rms_m = config.cylinder_max_rms_m;
+    return fit;
+}
 
 struct StoredScan {
     Eigen::Isometry3d T_submap_sonar;
@@ -67,6 +78,26 @@ struct SonarVolume::Impl {
     size_t scans = 0;
     size_t suppressed = 0;
     int scans_since_validation_map = 0;
+    std::vector<Cylinder> cylinders;  // of the last validation mesh (shape prior)
+    // Where the sonar has been, one point per 0.5 m cell (the shape prior's viewpoints).
+    std::unordered_set<std::int64_t> visited_cells;
+    std::vector<Eigen::Vector3d> visited;
+
+    void Visit(const Eigen::Vector3d& p) {
+        const auto cell = [](double v) { return static_cast<std::int64_t>(std::floor(v / 0.5)); };
+        const std::int64_t key = ((cell(p.x()) & 0x1fffff) << 42) |
+                                 ((cell(p.y()) & 0x1fffff) << 21) | (cell(p.z()) & 0x1fffff);
+        if (visited_cells.insert(key).second) visited.push_back(p);
+    }
+    // The visited points within reach of the validation mesh around `p`.
+    std::vector<Eigen::Vector3d> ViewpointsNear(const Eigen::Vector3d& p) const {
+        const double reach = 2.0 * sensor.range_max_m + config.validation_margin_m;
+        std::vector<Eigen::Vector3d> near;
+        for (const Eigen::Vector3d& o : visited) {
+            if ((o - p).squaredNorm() <= reach * reach) near.push_back(o);
+        }
+        return near;
+    }
 
     Impl(const VolumeConfig& c, const SensorModel& s)
         : config(c),
@@ -94,7 +125,12 @@ struct SonarVolume::Impl {
             if (config.raycast_validation) {
                 stats.suppressed_multipath =
                     validator.Validate(sensor, cone, T_world_sonar, config.noise_band_m, &range_m);
+                if (config.validation_cylinders) {
+                    stats.suppressed_multipath += RejectEchoesInside(
+                        sensor, T_world_sonar, cylinders, config.noise_band_m, &range_m);
+                }
             }
+            if (config.validation_cylinders) Visit(T_world_sonar.translation());
             PrepareScan(std::move(range_m), sensor, T_world_sonar, config, cone, &prepared);
             const BlockCounts counts = IntegrateScan(prepared, sensor, config, cone, grids.get());
             stats.fine_blocks = counts.fine_blocks;
@@ -107,7 +143,15 @@ struct SonarVolume::Impl {
                 options.min_weight = config.validation_min_weight;
                 options.min_log_odds = config.validation_min_log_odds;
                 options.region = FrustumBox(sensor, T_world_sonar, config.validation_margin_m);
-                validator.SetMap(ExtractMeshFromGrids(*grids, options));
+                TriangleMesh map = ExtractMeshFromGrids(*grids, options);
+                if (config.validation_cylinders) {
+                    cylinders = MergeCylinders(
+                        std::move(cylinders),
+                        FitCylinders(map, ViewpointsNear(T_world_sonar.translation()),
+                                     sensor.range_max_m, CylinderConfig(config)),
+                        config.cylinder_tolerance_m);
+                }
+                validator.SetMap(map);
             }
         });
         ++scans;
@@ -284,6 +328,7 @@ Status SonarVolume::Rebuild() {
     m.grids = CreateGrids(m.config.voxel_size_m, static_cast<float>(m.config.TruncationM()));
     m.validator.Clear();
     m.scans = 0, m.suppressed = 0, m.scans_since_validation_map = 0;
+    m.cylinders.clear(), m.visited.clear(), m.visited_cells.clear();  // the poses have moved
     for (const auto& [id, submap] : m.submaps) {
         for (const StoredScan& stored : submap.scans) {
             std::vector<float> range(stored.range.size());

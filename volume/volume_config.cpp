@@ -41,6 +41,18 @@ bool VolumeConfig::IsValid(std::string* why) const {
     if (!(free_decay >= 0.0 && free_decay <= 1.0)) return Fail(why, "free decay must be in [0, 1]");
     if (validation_interval_scans < 1) return Fail(why, "validation interval must be >= 1 scan");
     if (!(validation_margin_m >= 0.0)) return Fail(why, "validation margin must be >= 0 m");
+    if (!(cylinder_tolerance_m > 0.0 && cylinder_tolerance_m <= 1.0)) {
+        return Fail(why, "cylinder tolerance must be in (0, 1] m");
+    }
+    if (!(cylinder_min_area_m2 > 0.0) || !std::isfinite(cylinder_min_area_m2)) {
+        return Fail(why, "cylinder minimum area must be > 0 m^2");
+    }
+    if (!(cylinder_max_rms_m > 0.0 && cylinder_max_rms_m <= cylinder_tolerance_m)) {
+        return Fail(why, "cylinder maximum rms must be in (0, tolerance] m");
+    }
+    if (!(cylinder_min_arc_deg >= 0.0 && cylinder_min_arc_deg <= 360.0)) {
+        return Fail(why, "cylinder minimum arc must be in [0, 360] deg");
+    }
     if (num_threads < 0) return Fail(why, "thread count must be >= 0");
     return true;
 }

@@ -68,6 +68,15 @@ struct VolumeConfig {
     double validation_margin_m = 2.0;
     double validation_min_log_odds = 1.5;  // only confidently occupied surfaces reject echoes
     double validation_min_weight = 4.0;
+    // Shape prior (volume/shape_prior.hpp): each cylinder fitted to the validation mesh and seen
+    // from outside is completed all round in it, so that echoes inside a tank or a pipe, behind
+    // the flank no view maps, are rejected (the seabed's mirror image in a steel cylinder).
+    // Only while the sonar is outside that cylinder. The map itself is not changed.
+    bool validation_cylinders = true;
+    double cylinder_tolerance_m = 0.05;  // inlier band about the radius
+    double cylinder_min_area_m2 = 2.0;   // mapped surface that must fit it
+    double cylinder_min_arc_deg = 90.0;  // arc of it that must be mapped
+    double cylinder_max_rms_m = 0.015;   // how well it must fit: a clean, man-made shape
 
     // Keep each scan (quantised to uint16) so submaps can be re-fused after their poses move.
     bool keep_scans_for_submaps = true;

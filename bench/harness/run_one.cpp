@@ -87,6 +87,7 @@ engine::PipelineConfig PipelineConfigFor(const RunSpec& spec) {
     c.volume_config.use_cones = spec.use_cones;
     c.volume_config.volumetric_multipath = spec.occupancy_gating;
     c.volume_config.raycast_validation = spec.raycast_validation;
+    c.volume_config.validation_cylinders = spec.shape_prior;
     c.defer_volume = true;                                    // as `sonarmap map`
     c.background_graph = true;                                // as `sonarmap map`
     c.volume_scan_stride = engine::kOfflineVolumeScanStride;  // as `sonarmap map`

@@ -36,6 +36,9 @@ void AddAblations(const DatasetSpec& d, std::vector<RunSpec>* runs) {
     r.variant = "no_raycast_validation", r.raycast_validation = false;
     runs->push_back(r);
     r = base;
+    r.variant = "no_shape_prior", r.shape_prior = false;
+    runs->push_back(r);
+    r = base;
     r.variant = "depth_on", r.depth = true;
     runs->push_back(r);
     r = base;
@@ -243,6 +246,7 @@ nlohmann::json RunSpecJson(const RunSpec& r) {
             {"use_cones", r.use_cones},
             {"occupancy_gating", r.occupancy_gating},
             {"raycast_validation", r.raycast_validation},
+            {"shape_prior", r.shape_prior},
             {"depth", r.depth},
             {"vio_scale_window_m", r.vio_scale_window_m},
             {"peer", r.peer},
@@ -266,6 +270,8 @@ bool RunSpecFromJson(const nlohmann::json& j, RunSpec* r) {
         r->use_cones = j.at("use_cones").get<bool>();
         r->occupancy_gating = j.at("occupancy_gating").get<bool>();
         r->raycast_validation = j.at("raycast_validation").get<bool>();
+        // Results written before the key existed ran without the shape prior.
+        r->shape_prior = j.value("shape_prior", false);
         r->depth = j.at("depth").get<bool>();
         // Results written before the key existed ran without the correction.
         r->vio_scale_window_m = j.value("vio_scale_window_m", 0.0);

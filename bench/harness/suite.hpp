@@ -52,12 +52,13 @@ struct RunSpec {
     // Pipeline runs.
     Mode mode = Mode::kFusionPgo;
     std::string variant = "default";  // default | no_cones | no_multipath_filter |
-                                      // no_raycast_validation | depth_on | vio_scale |
-                                      // voxel_<m>
+                                      // no_raycast_validation | no_shape_prior | depth_on |
+                                      // vio_scale | voxel_<m>
     double voxel_m = 0.10;
     bool use_cones = true;
     bool occupancy_gating = true;
     bool raycast_validation = true;
+    bool shape_prior = true;  // VolumeConfig::validation_cylinders
     bool depth = false;
     double vio_scale_window_m = 0.0;  // prior.vio_scale_window_m (0: off, the default)
     // Peer runs (group kPeers): the peer's name; empty for pipeline runs.

@@ -1,6 +1,6 @@
 // sonarmap integrate DATASET --poses FILE.tum --out DIR [--voxel-m V] [--no-cones]
-//                    [--no-multipath-filter] [--no-silence-incidence] [--eval]
-//                    [--origin LAT,LON,ALT [--heading-deg H]] [--quiet]
+//                    [--no-multipath-filter] [--no-shape-prior] [--no-silence-incidence]
+//                    [--eval] [--origin LAT,LON,ALT [--heading-deg H]] [--quiet]
 // Maps a dataset from given poses (e.g. its groundtruth.tum): each scan's pose is interpolated
 // at its stamp. Writes DIR/mesh.ply (with a per-vertex "confidence"), DIR/map.vdb and
 // DIR/report.json (rates, voxels, memory, suppressed echoes; with --eval also the mesh metrics
@@ -37,6 +37,7 @@ struct IntegrateArgs {
     bool no_cones = false;
     bool no_multipath_filter = false;
     bool no_silence_incidence = false;
+    bool no_shape_prior = false;
     bool eval = false;
     bool quiet = false;
     size_t max_scans = 0;
@@ -79,6 +80,7 @@ int RunIntegrate(const IntegrateArgs& args) {
     config.raycast_validation = !args.no_multipath_filter;
     config.volumetric_multipath = !args.no_multipath_filter;
     config.silence_incidence = !args.no_silence_incidence;
+    config.validation_cylinders = !args.no_shape_prior;
     config.keep_scans_for_submaps = false;  // fixed poses: nothing will be re-fused
     Result<volume::SonarVolume> volume =
         volume::SonarVolume::Create(config, dataset->info().sensor);
@@ -119,6 +121,7 @@ int RunIntegrate(const IntegrateArgs& args) {
     j["cones"] = !args.no_cones;
     j["multipath_filter"] = !args.no_multipath_filter;
     j["silence_incidence"] = !args.no_silence_incidence;
+    j["shape_prior"] = !args.no_shape_prior && !args.no_multipath_filter;
     if (*origin) j["origin"] = engine::GeoOriginJson(**origin);
     j["scans"] = n;
     j["integrate_s"] = integrate_s;
@@ -187,6 +190,9 @@ void AddIntegrateCommand(CLI::App& app, CommandList* commands) {
     sub->add_flag("--no-cones", args->no_cones, "Thin rays instead of beam cones");
     sub->add_flag("--no-multipath-filter", args->no_multipath_filter,
                   "No raycast validation and no occupancy gating of ghosts");
+    sub->add_flag("--no-shape-prior", args->no_shape_prior,
+                  "Raycast validation without completing the cylinders it fits (tanks, pipes; "
+                  "docs/volume.md, shape prior)");
     sub->add_flag("--no-silence-incidence", args->no_silence_incidence,
                   "Silent beams carve mapped surfaces whatever the angle they meet them at "
                   "(docs/volume.md, Eq. 2c off)");

@@ -161,6 +161,34 @@ TEST(ReportTest, OneErrorPlotPerSceneFromItsFirstSeed) {
     std::filesystem::remove_all(dir);
 }
 
+// The shape prior's ablation: in both suites, off only there, through the spec file, and a spec
+// written before the key existed reads as a run without it.
+TEST(SuiteTest, TheShapePriorAblationTurnsOnlyItOff) {
+    for (const char* name : {"quick", "full"}) {
+        Suite suite;
+        ASSERT_TRUE(MakeSuite(name, &suite));
+        int found = 0;
+        for (const RunSpec& r : suite.runs) {
+            json j = RunSpecJson(r);
+            RunSpec back;
+            ASSERT_TRUE(RunSpecFromJson(j, &back)) << j.dump();
+            EXPECT_EQ(back.shape_prior, r.shape_prior) << r.id;
+            if (r.variant != "no_shape_prior") {
+                EXPECT_TRUE(r.shape_prior) << r.id;
+                continue;
+            }
+            ++found;
+            EXPECT_FALSE(r.shape_prior);
+            EXPECT_TRUE(r.raycast_validation && r.occupancy_gating && r.use_cones) << r.id;
+            EXPECT_EQ(r.id, r.dataset_key + "/fusion_pgo/no_shape_prior");
+            j.erase("shape_prior");
+            ASSERT_TRUE(RunSpecFromJson(j, &back));
+            EXPECT_FALSE(back.shape_prior);
+        }
+        EXPECT_EQ(found, std::string(name) == "quick" ? 1 : 2) << name;
+    }
+}
+
 // The ablation with the VIO's learnt scale: in both suites, its window in the run's spec.json
 // and back, and a spec written before the key existed reads as a run without it.
 TEST(SuiteTest, TheVioScaleAblationKeepsItsWindowThroughTheSpecFile) {

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <utility>
+
 #include "volume/grids.hpp"
 
 namespace sonarmap::volume {
@@ -41,6 +44,28 @@ TEST(MeshGate, KeepsAnUncertainSurfaceAndDropsOneSeenThrough) {
     MeshOptions ungated;
     ungated.gate_occupancy = false;
     EXPECT_GT(ExtractMeshFromGrids(PlaneGrids(-1.5f), ungated).triangles.size(), 100u);
+}
+
+// Normals point to the free side, towards the sonar, for the whole map and for a box of it (the
+// validation mesh, whose normals the shape prior reads). The box's copy of the grid once lacked
+// the level-set class, and volumeToMesh then turned every normal into the surface.
+TEST(MeshOrientation, ABoxOfTheMapFacesTheSonarAsTheWholeMapDoes) {
+    const Grids grids = PlaneGrids(1.0f);
+    MeshOptions box;
+    box.region = std::make_pair(Eigen::Vector3d(0.5, -0.5, -0.5), Eigen::Vector3d(1.5, 0.5, 0.5));
+    for (const MeshOptions& options : {MeshOptions{}, box}) {
+        const TriangleMesh mesh = ExtractMeshFromGrids(grids, options);
+        int on_plane = 0;  // away from the slab's edges, where the band ends and curls
+        for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+            const Eigen::Vector3i& t = mesh.triangles[i];
+            const Eigen::Vector3f c =
+                (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0f;
+            if (std::abs(c.y()) > 0.5f || std::abs(c.z()) > 0.5f) continue;
+            EXPECT_LT(mesh.TriangleNormal(i).x(), -0.99f) << "triangle " << i;
+            ++on_plane;
+        }
+        EXPECT_GT(on_plane, 100);
+    }
 }
 
 }  // namespace
