@@ -14,8 +14,10 @@
 //
 // The child holds a copy of the caller's memory (copy on write) and only the calling thread:
 // `work` must not wait for other threads (no TBB or thread pools), and whatever it writes to
-// memory is lost with it. Results must be recomputed by the caller after a successful check
-// (the same bytes parse the same way again). POSIX only.
+// memory is lost with it. What the caller needs back it gets as bytes: the second form hands
+// `work` a string to fill, and the caller receives it (up to limits.max_result_bytes) when the
+// work succeeded. Those bytes come from a process that read hostile input: check them as such
+// (a parser may corrupt its heap without crashing). POSIX only.
 #pragma once
 
 #include <cstddef>
@@ -30,6 +32,7 @@ struct IsolationLimits {
     double timeout_s = 30.0;             // wall time the child may take before it is killed
     std::size_t extra_memory_bytes = 0;  // address space the child may add to what it inherits
                                          // (0: no limit)
+    std::size_t max_result_bytes = 0;    // the second form's result; more is an error
 };
 
 // Runs `work` in a forked child under `limits`; see above. Not re-entrant with a SIGCHLD
@@ -37,5 +40,10 @@ struct IsolationLimits {
 // counts as a crash).
 [[nodiscard]] Status RunIsolated(const std::string& what, const IsolationLimits& limits,
                                  const std::function<Status()>& work);
+// The same, with a result: `work` fills the string it is given; on success `result` holds it
+// (OutOfRange "<what> returned more than N bytes" when it is longer than max_result_bytes).
+[[nodiscard]] Status RunIsolated(const std::string& what, const IsolationLimits& limits,
+                                 const std::function<Status(std::string* result)>& work,
+                                 std::string* result);
 
 }  // namespace sonarmap

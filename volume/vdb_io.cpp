@@ -9,11 +9,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/isolated.hpp"
@@ -271,6 +273,179 @@ Status ParseVdb(const std::string& path, const std::vector<char>& bytes, Grids* 
     return Status::Ok();
 }
 
+// The grids and metadata the child read, as flat bytes for the parent (ReadVdb). OpenVDB
+// never parses a byte of the file in the caller's process: the parent rebuilds the trees from
+// this with checked reads. First the metadata; then per grid: the background; the leaves, each its
+// origin (3 int32), its value mask (8 uint64) and its 512 values; the tiles (inactive tiles at the
+// background left out), each its origin, level (1-3), state and value.
+class FlatWriter {
+  public:
+    template <typename T>
+    void Put(const T& v) {
+        out_.append(reinterpret_cast<const char*>(&v), sizeof(T));
+    }
+    void PutBytes(const void* data, size_t n) { out_.append(static_cast<const char*>(data), n); }
+    void PutString(const std::string& v) {
+        Put<std::uint64_t>(v.size());
+        out_ += v;
+    }
+    std::string& bytes() { return out_; }
+
+  private:
+    std::string out_;
+};
+
+class FlatReader {
+  public:
+    explicit FlatReader(const std::string& in) : in_(in) {}
+    template <typename T>
+    bool Get(T* v) {
+        return GetBytes(v, sizeof(T));
+    }
+    bool GetBytes(void* out, size_t n) {
+        if (n > in_.size() - at_) return false;
+        std::memcpy(out, in_.data() + at_, n);
+        at_ += n;
+        return true;
+    }
+    bool GetString(std::string* v) {
+        std::uint64_t n = 0;
+        if (!Get(&n) || n > in_.size() - at_) return false;
+        v->assign(in_, at_, n);
+        at_ += n;
+        return true;
+    }
+    size_t left() const { return in_.size() - at_; }
+
+  private:
+    const std::string& in_;
+    size_t at_ = 0;
+};
+
+using LeafT = openvdb::FloatTree::LeafNodeType;
+constexpr int kMaskWords = LeafT::NodeMaskType::WORD_COUNT;
+constexpr size_t kLeafBytes = 3 * 4 + kMaskWords * 8 + LeafT::SIZE * 4;
+
+void PutGrid(const openvdb::FloatGrid& grid, FlatWriter* w) {
+    const openvdb::FloatTree& tree = grid.tree();
+    const float background = tree.background();
+    w->Put(background);
+    w->Put<std::uint64_t>(tree.leafCount());
+    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+        const openvdb::Coord o = leaf->origin();
+        for (int k = 0; k < 3; ++k) w->Put<std::int32_t>(o[k]);
+        for (int k = 0; k < kMaskWords; ++k) {
+            w->Put<std::uint64_t>(leaf->getValueMask().getWord<std::uint64_t>(k));
+        }
+        w->PutBytes(leaf->buffer().data(), LeafT::SIZE * sizeof(float));
+    }
+    std::vector<std::pair<openvdb::Coord, std::pair<int, float>>> tiles;
+    std::vector<char> on;
+    auto it = tree.cbeginValueAll();
+    it.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);  // tiles, not voxels
+    for (; it; ++it) {
+        if (!it.isValueOn() && *it == background) continue;
+        tiles.push_back({it.getCoord(), {static_cast<int>(it.getLevel()), *it}});
+        on.push_back(it.isValueOn() ? 1 : 0);
+    }
+    w->Put<std::uint64_t>(tiles.size());
+    for (size_t i = 0; i < tiles.size(); ++i) {
+        for (int k = 0; k < 3; ++k) w->Put<std::int32_t>(tiles[i].first[k]);
+        w->Put<std::uint8_t>(static_cast<std::uint8_t>(tiles[i].second.first));
+        w->Put<std::uint8_t>(static_cast<std::uint8_t>(on[i]));
+        w->Put(tiles[i].second.second);
+    }
+}
+
+// A coordinate OpenVDB can hold with room to spare (the volume refuses poses past 2^30 voxels).
+bool CoordInRange(const std::int32_t c[3]) {
+    for (int k = 0; k < 3; ++k) {
+        if (c[k] < -(1 << 30) || c[k] > (1 << 30)) return false;
+    }
+    return true;
+}
+
+// The grid PutGrid wrote, rebuilt; false when the bytes are not such a grid.
+bool GetGrid(FlatReader* r, const std::string& name, double voxel_size_m,
+             openvdb::FloatGrid::Ptr* out) {
+    float background = 0.0f;
+    std::uint64_t leaves = 0;
+    if (!r->Get(&background) || !std::isfinite(background) || !r->Get(&leaves)) return false;
+    if (leaves > r->left() / kLeafBytes) return false;
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(background);
+    grid->setName(name);
+    grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel_size_m));
+    if (name == "tsdf") grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    openvdb::FloatTree& tree = grid->tree();
+    for (std::uint64_t i = 0; i < leaves; ++i) {
+        std::int32_t o[3];
+        std::uint64_t words[kMaskWords];
+        if (!r->GetBytes(o, sizeof(o)) || !r->GetBytes(words, sizeof(words))) return false;
+        if (!CoordInRange(o) || ((o[0] | o[1] | o[2]) & (LeafT::DIM - 1)) != 0) return false;
+        const openvdb::Coord origin(o[0], o[1], o[2]);
+        if (tree.probeConstLeaf(origin) != nullptr) return false;  // a leaf given twice
+        LeafT* leaf = tree.touchLeaf(origin);
+        if (!r->GetBytes(leaf->buffer().data(), LeafT::SIZE * sizeof(float))) return false;
+        LeafT::NodeMaskType mask;
+        for (int k = 0; k < kMaskWords; ++k) mask.getWord<std::uint64_t>(k) = words[k];
+        leaf->setValueMask(mask);
+    }
+    std::uint64_t tiles = 0;
+    if (!r->Get(&tiles) || tiles > r->left() / (3 * 4 + 2 + 4)) return false;
+    for (std::uint64_t i = 0; i < tiles; ++i) {
+        std::int32_t o[3];
+        std::uint8_t level = 0, on = 0;
+        float value = 0.0f;
+        if (!r->GetBytes(o, sizeof(o)) || !r->Get(&level) || !r->Get(&on) || !r->Get(&value)) {
+            return false;
+        }
+        if (!CoordInRange(o) || level < 1 || level > 3 || on > 1) return false;
+        tree.addTile(level, openvdb::Coord(o[0], o[1], o[2]), value, on == 1);
+    }
+    *out = grid;
+    return true;
+}
+
+void PutMetadata(const VdbMetadata& m, FlatWriter* w) {
+    w->PutString(m.sonarmap_version);
+    const SensorModel& s = m.sensor;
+    for (double v : {m.voxel_size_m, m.truncation_m, static_cast<double>(s.width),
+                     static_cast<double>(s.height), s.fov_horizontal_deg, s.fov_vertical_deg,
+                     s.beam_width_horizontal_deg, s.beam_width_vertical_deg, s.range_min_m,
+                     s.range_max_m, s.range_scale_m, s.rate_hz, s.frequency_hz}) {
+        w->Put(v);
+    }
+    w->Put<std::uint64_t>(m.extra.size());
+    for (const auto& [k, v] : m.extra) w->PutString(k), w->PutString(v);
+}
+
+bool GetMetadata(FlatReader* r, VdbMetadata* m) {
+    double v[13];
+    if (!r->GetString(&m->sonarmap_version) || !r->GetBytes(v, sizeof(v))) return false;
+    for (double x : v) {
+        if (!std::isfinite(x)) return false;
+    }
+    // Integers in the metadata are whole and small (SensorModel checks the rest).
+    if (v[2] != std::floor(v[2]) || v[3] != std::floor(v[3]) || std::abs(v[2]) > 1e6 ||
+        std::abs(v[3]) > 1e6) {
+        return false;
+    }
+    m->voxel_size_m = v[0], m->truncation_m = v[1];
+    m->sensor.width = static_cast<int>(v[2]), m->sensor.height = static_cast<int>(v[3]);
+    m->sensor.fov_horizontal_deg = v[4], m->sensor.fov_vertical_deg = v[5];
+    m->sensor.beam_width_horizontal_deg = v[6], m->sensor.beam_width_vertical_deg = v[7];
+    m->sensor.range_min_m = v[8], m->sensor.range_max_m = v[9];
+    m->sensor.range_scale_m = v[10], m->sensor.rate_hz = v[11], m->sensor.frequency_hz = v[12];
+    std::uint64_t n = 0;
+    if (!r->Get(&n) || n > r->left() / 16) return false;
+    for (std::uint64_t i = 0; i < n; ++i) {
+        std::string k, value;
+        if (!r->GetString(&k) || !r->GetString(&value)) return false;
+        m->extra[k] = value;
+    }
+    return true;
+}
+
 }  // namespace
 
 Grids Grids::Create(double voxel_size_m, float truncation_m) {
@@ -345,22 +520,65 @@ Status ReadVdb(const std::string& path, Grids* grids, VdbMetadata* metadata) {
     SONARMAP_RETURN_IF_ERROR(ReadCheckedBytes(path, &bytes));
     // A checksum only says the bytes are the ones that were signed. Someone may have changed a
     // map and signed it again, and OpenVDB's reader trusts every count and offset in a file:
-    // such a file made it crash (heap corruption), loop, or allocate without bound. So it first
-    // reads the bytes in a child process that may fail any way it likes, with a deadline (20
-    // times a normal read's ~25 ms per MB, plus 30 s) and a memory cap (its
-    // grids in memory are 3-6 times the file). Only bytes that read cleanly there are read
-    // here, the same way.
+    // such files made it crash (heap corruption), loop, or allocate without bound, and under
+    // AddressSanitizer it overflows heap buffers (io::bloscFromStream) on files it then reads
+    // to the end. So OpenVDB parses the bytes only in a child process, which may fail any way
+    // it likes, with a deadline (20 times a normal read's ~25 ms per MB, plus 30 s) and a memory
+    // cap (its grids in memory are 3-6 times the file). It sends back what it read as flat
+    // leaves and tiles, and this process rebuilds the grids from those with checked reads.
     const double megabytes = static_cast<double>(bytes.size()) / 1e6;
     IsolationLimits limits;
     limits.timeout_s = 30.0 + 0.5 * megabytes;
     limits.extra_memory_bytes = (size_t{1} << 30) + 16 * bytes.size();
+    limits.max_result_bytes = (size_t{1} << 30) + 16 * bytes.size();
+    std::string flat;
     SONARMAP_RETURN_IF_ERROR(RunIsolated(
-        path + ": damaged although its checksum matches: OpenVDB's reader", limits, [&]() {
+        path + ": damaged although its checksum matches: OpenVDB's reader", limits,
+        [&](std::string* result) {
             Grids g;
             VdbMetadata m;
-            return ParseVdb(path, bytes, &g, &m);
-        }));
-    return ParseVdb(path, bytes, grids, metadata);
+            const Status parsed = ParseVdb(path, bytes, &g, &m);
+            if (!parsed.ok()) return parsed;
+            FlatWriter w;
+            size_t leaves = 0;
+            for (const auto* grid : {g.tsdf.get(), g.weight.get(), g.occupancy.get()}) {
+                leaves += grid->tree().leafCount();
+            }
+            w.bytes().reserve(leaves * kLeafBytes + (size_t{1} << 20));
+            PutMetadata(m, &w);
+            for (const auto* grid : {g.tsdf.get(), g.weight.get(), g.occupancy.get()}) {
+                PutGrid(*grid, &w);
+            }
+            result->swap(w.bytes());
+            return Status::Ok();
+        },
+        &flat));
+    std::vector<char>().swap(bytes);  // the file's bytes are not needed any more
+    // The child's answer is checked as input: a reader that corrupted its heap without
+    // crashing may have sent anything.
+    const Status bad = ParseError(path +
+                                  ": damaged: what OpenVDB's reader (in its own process) sent "
+                                  "back is not a whole map");
+    try {
+        FlatReader r(flat);
+        VdbMetadata m;
+        if (!GetMetadata(&r, &m) || !(m.voxel_size_m > 0.0)) return bad;
+        std::vector<openvdb::FloatGrid::Ptr> read(3);
+        const char* names[3] = {"tsdf", "weight", "occupancy"};
+        for (int k = 0; k < 3; ++k) {
+            if (!GetGrid(&r, names[k], m.voxel_size_m, &read[k])) return bad;
+            const std::string problem = GridProblem(*read[k], m.voxel_size_m);
+            if (!problem.empty()) return ParseError(path + ": " + problem);
+        }
+        if (r.left() != 0) return bad;
+        Grids g;
+        g.tsdf = read[0], g.weight = read[1], g.occupancy = read[2];
+        *grids = g;
+        *metadata = m;
+    } catch (const std::bad_alloc&) {
+        return OutOfRange(path + ": rebuilding its grids needs more memory than is available");
+    }
+    return Status::Ok();
 }
 
 }  // namespace sonarmap::volume

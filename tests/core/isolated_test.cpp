@@ -26,6 +26,46 @@ TEST(RunIsolated, ReportsTheWorksOwnStatus) {
     EXPECT_EQ(error.message(), "a.vdb: no grid \"tsdf\"");
 }
 
+TEST(RunIsolated, AResultComesBackWholeAndOnlyOnSuccess) {
+    IsolationLimits limits = Limits(20.0);
+    limits.max_result_bytes = size_t{16} << 20;
+    std::string result = "stale";
+    ASSERT_TRUE(RunIsolated(
+                    "check", limits,
+                    [](std::string* out) {
+                        out->assign(size_t{10} << 20, 'x');  // 10 MB: many pipe buffers
+                        (*out)[12345] = 'y';
+                        return Status::Ok();
+                    },
+                    &result)
+                    .ok());
+    ASSERT_EQ(result.size(), size_t{10} << 20);
+    EXPECT_EQ(result[12345], 'y');
+    EXPECT_EQ(result.back(), 'x');
+    // An error brings no result, whatever the work wrote.
+    const Status error = RunIsolated(
+        "check", limits,
+        [](std::string* out) {
+            *out = "partial";
+            return ParseError("a.vdb: no grid");
+        },
+        &result);
+    EXPECT_EQ(error.message(), "a.vdb: no grid");
+    EXPECT_TRUE(result.empty());
+    // More than allowed is an error, not an unbounded read.
+    limits.max_result_bytes = 1000;
+    const Status big = RunIsolated(
+        "check", limits,
+        [](std::string* out) {
+            out->assign(size_t{1} << 20, 'x');
+            return Status::Ok();
+        },
+        &result);
+    EXPECT_EQ(big.code(), ErrorCode::kOutOfRange);
+    EXPECT_EQ(big.message(), "check returned more than 1000 bytes");
+    EXPECT_TRUE(result.empty());
+}
+
 TEST(RunIsolated, TheChildsWritesStayInTheChild) {
     int value = 1;
     ASSERT_TRUE(RunIsolated("check", Limits(10.0), [&] {
