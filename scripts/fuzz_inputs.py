@@ -22,7 +22,9 @@ scan image of the wrong size), then runs one command on it:
 A trial fails when the command crashes (a signal), hangs (--timeout), exits non-zero without a
 message, exits 0 with a non-finite pose in its trajectory, or, when --binary is a sanitizer
 build (SANITIZE_TARGETS=sonarmap scripts/sanitize.sh; run it with ASAN_OPTIONS=abort_on_error=1),
-prints a sanitizer report. Everything else - a clear error,
+prints a sanitizer report of its own process (a report from the child process that reads a
+map.vdb, where OpenVDB's reader runs fenced off, is what that child is for). Everything else - a
+clear error,
 or a run that the damage does not touch (a file the mode does not read) - passes. Failing
 inputs are kept under WORK for a rerun.
 
@@ -244,16 +246,30 @@ def main():
                 command = [binary, 'integrate', case, '--poses',
                            os.path.join(case, 'groundtruth.tum'), '--out', out, '--quiet',
                            '--voxel-m', '0.2']
+        pid = None
         try:
-            run = subprocess.run(command, capture_output=True, timeout=args.timeout)
-            code = run.returncode
-            said = run.stderr.decode(errors='replace').strip().splitlines()
-        except subprocess.TimeoutExpired:
-            code, said = None, []
+            with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE) as run:
+                pid = run.pid
+                try:
+                    _, err = run.communicate(timeout=args.timeout)
+                    code = run.returncode
+                    said = err.decode(errors='replace').strip().splitlines()
+                except subprocess.TimeoutExpired:
+                    run.kill()
+                    run.communicate()
+                    code, said = None, []
+        except OSError as e:
+            code, said = -1, [str(e)]
         stderr_text = '\n'.join(said)
+        # AddressSanitizer names the process it caught ("==PID==ERROR"). OpenVDB's reader runs in
+        # a child of sonarmap (core/isolated.hpp), where a report is what the child is for: it
+        # dies and sonarmap says the map is damaged. A report of sonarmap's own process, or one
+        # without a process id (UBSan's "runtime error:"), is a finding.
+        own_report = [m for m in re.findall(r'==(\d+)==ERROR: (?:Address|Leak)Sanitizer',
+                                            stderr_text) if int(m) == pid]
         if code is None:
             verdict = 'HANG'
-        elif re.search(r'(Address|Leak|Undefined)Sanitizer|runtime error:', stderr_text):
+        elif own_report or re.search(r'runtime error:|UndefinedBehaviorSanitizer', stderr_text):
             verdict = 'SANITIZER'  # an instrumented --binary (scripts/sanitize.sh) found a bug
         elif code < 0 or code >= 128:
             verdict = 'CRASH'
