@@ -263,7 +263,19 @@ std::vector<Cylinder> MergeCylinders(std::vector<Cylinder> known,
         }
         if (!merged) known.push_back(f);
     }
-    return known;
+    // A cylinder inside another is dropped: seen from outside, the outer one hides it (on the
+    // container these were the curved ghost sheet inside the steel, 0.3-0.7 m).
+    std::vector<Cylinder> kept;
+    for (const Cylinder& c : known) {
+        const Eigen::Vector3d middle = c.point + 0.5 * (c.s_min_m + c.s_max_m) * c.axis;
+        bool nested = false;
+        for (const Cylinder& outer : known) {
+            nested =
+                nested || (&outer != &c && outer.radius_m > c.radius_m && outer.Contains(middle));
+        }
+        if (!nested) kept.push_back(c);
+    }
+    return kept;
 }
 
 namespace {

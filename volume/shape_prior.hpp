@@ -80,7 +80,8 @@ TriangleMesh CylinderTube(const Cylinder& cylinder, int segments = 48);
 
 // The cylinders known so far updated with those fitted to the latest local map: a fit that
 // matches a known one (axes within 5 deg and 2 tolerances of each other, radii within one)
-// widens its extent to both and takes the better supported pose; others are added.
+// widens its extent to both and takes the better supported pose; others are added. A cylinder
+// whose middle lies inside a wider one is dropped.
 std::vector<Cylinder> MergeCylinders(std::vector<Cylinder> known,
                                      const std::vector<Cylinder>& fitted, double tolerance_m);
 

@@ -139,8 +139,10 @@ TEST(ShapePrior, MergingWidensAMatchingCylinderAndKeepsOthers) {
     Cylinder pile;
     pile.point = {0.0, 6.0, 0.0}, pile.axis = Eigen::Vector3d::UnitZ(), pile.radius_m = 0.3;
     pile.s_min_m = -2.0, pile.s_max_m = 2.0;
-    const std::vector<Cylinder> merged = MergeCylinders({a}, {b, pile}, 0.05);
-    ASSERT_EQ(merged.size(), 2u);
+    Cylinder nested = a;  // a curved sheet inside the steel, fitted as a small cylinder
+    nested.point = {0.0, 0.2, -0.8}, nested.radius_m = 0.4, nested.area_m2 = 3.0;
+    const std::vector<Cylinder> merged = MergeCylinders({a}, {b, pile, nested}, 0.05);
+    ASSERT_EQ(merged.size(), 2u) << "the nested one is dropped";
     EXPECT_DOUBLE_EQ(merged[0].radius_m, 1.25) << "the better supported fit's pose";
     EXPECT_NEAR(merged[0].s_min_m, -3.0, 1e-9);
     EXPECT_NEAR(merged[0].s_max_m, 3.0, 1e-9);
