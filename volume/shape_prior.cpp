@@ -158,6 +158,31 @@ void Describe(const std::vector<Sample>& samples, const std::vector<int>& inlier
     c->arc_deg = 10.0 * covered;
 }
 
+// Whether p lies inside `c` (more than band + 3 rms within its surface, band within its ends)
+// and the ray from o (outside) reaches it through the cylinder's side: its first crossing of
+// the surface r = radius lies within the extent. A ray that enters through an end (a door, a
+// pipe's mouth: the fit has no caps) does not count.
+bool InsideThroughTheSide(const Cylinder& c, const Eigen::Vector3d& o, const Eigen::Vector3d& p,
+                          double band_m) {
+    const Eigen::Vector3d v = p - c.point;
+    const double along = v.dot(c.axis);
+    if (!(along > c.s_min_m + band_m && along < c.s_max_m - band_m) ||
+        !((v - along * c.axis).norm() < c.radius_m - band_m - 3.0 * c.rms_m)) {
+        return false;
+    }
+    // |w0 + t w1| = radius, w the components normal to the axis, for t in [0, 1] along o -> p.
+    const Eigen::Vector3d q = o - c.point, d = p - o;
+    const Eigen::Vector3d w0 = q - q.dot(c.axis) * c.axis, w1 = d - d.dot(c.axis) * c.axis;
+    const double a = w1.squaredNorm(), b = 2.0 * w0.dot(w1);
+    const double k = w0.squaredNorm() - c.radius_m * c.radius_m;
+    if (k <= 0.0 || !(a > 0.0)) return false;  // o within the radius: it came in by an end
+    const double disc = b * b - 4.0 * a * k;
+    if (disc < 0.0) return false;
+    const double t = (-b - std::sqrt(disc)) / (2.0 * a);
+    const double s_entry = (q + t * d).dot(c.axis);
+    return t >= 0.0 && t <= 1.0 && s_entry >= c.s_min_m && s_entry <= c.s_max_m;
+}
+
 }  // namespace
 
 bool Cylinder::Contains(const Eigen::Vector3d& p) const {
@@ -230,10 +255,6 @@ TriangleMesh CylinderTube(const Cylinder& c, int segments) {
     return tube;
 }
 
-}  // namespace sonarmap::volume
-
-namespace sonarmap::volume {
-
 std::vector<Cylinder> MergeCylinders(std::vector<Cylinder> known,
                                      const std::vector<Cylinder>& fitted, double tolerance_m) {
     const double min_cos = std::cos(5.0 * M_PI / 180.0);
@@ -277,35 +298,6 @@ std::vector<Cylinder> MergeCylinders(std::vector<Cylinder> known,
     }
     return kept;
 }
-
-namespace {
-
-// Whether p lies inside `c` (more than band + 3 rms within its surface, band within its ends)
-// and the ray from o (outside) reaches it through the cylinder's side: its first crossing of
-// the surface r = radius lies within the extent. A ray that enters through an end (a door, a
-// pipe's mouth: the fit has no caps) does not count.
-bool InsideThroughTheSide(const Cylinder& c, const Eigen::Vector3d& o, const Eigen::Vector3d& p,
-                          double band_m) {
-    const Eigen::Vector3d v = p - c.point;
-    const double along = v.dot(c.axis);
-    if (!(along > c.s_min_m + band_m && along < c.s_max_m - band_m) ||
-        !((v - along * c.axis).norm() < c.radius_m - band_m - 3.0 * c.rms_m)) {
-        return false;
-    }
-    // |w0 + t w1| = radius, w the components normal to the axis, for t in [0, 1] along o -> p.
-    const Eigen::Vector3d q = o - c.point, d = p - o;
-    const Eigen::Vector3d w0 = q - q.dot(c.axis) * c.axis, w1 = d - d.dot(c.axis) * c.axis;
-    const double a = w1.squaredNorm(), b = 2.0 * w0.dot(w1);
-    const double k = w0.squaredNorm() - c.radius_m * c.radius_m;
-    if (k <= 0.0 || !(a > 0.0)) return false;  // o within the radius: it came in by an end
-    const double disc = b * b - 4.0 * a * k;
-    if (disc < 0.0) return false;
-    const double t = (-b - std::sqrt(disc)) / (2.0 * a);
-    const double s_entry = (q + t * d).dot(c.axis);
-    return t >= 0.0 && t <= 1.0 && s_entry >= c.s_min_m && s_entry <= c.s_max_m;
-}
-
-}  // namespace
 
 int RejectEchoesInside(const SensorModel& sensor, const Eigen::Isometry3d& T_world_sonar,
                        const std::vector<Cylinder>& cylinders, double band_m,

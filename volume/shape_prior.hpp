@@ -75,7 +75,8 @@ std::vector<Cylinder> FitCylinders(const TriangleMesh& mesh,
                                    const std::vector<Eigen::Vector3d>& viewpoints, double range_m,
                                    const CylinderFitConfig& config);
 
-// The tube of `cylinder` over its extent (no caps), `segments` around, normals outward.
+// The tube of `cylinder` over its extent (no caps), `segments` around, normals outward: for
+// drawing a fit (the tests build their scenes with it).
 TriangleMesh CylinderTube(const Cylinder& cylinder, int segments = 48);
 
 // The cylinders known so far updated with those fitted to the latest local map: a fit that

@@ -27,8 +27,9 @@ struct VdbMetadata {
                               const VdbMetadata& metadata);
 // Fails (naming the file) when it is missing or unreadable; when its checksum line is missing
 // (cut short, or not written by sonarmap) or does not match (damaged), before OpenVDB reads
-// it; when OpenVDB's reader crashes, hangs or asks for unbounded memory on it (it first reads
-// the bytes in a child process, core/isolated.hpp: a file changed and signed again); when it
+// it; when OpenVDB's reader crashes, hangs or asks for unbounded memory on it (a file changed
+// and signed again: OpenVDB parses the bytes only in a child process, core/isolated.hpp, which
+// sends the grids back as flat leaves and tiles, rebuilt here with checked reads); when it
 // lacks a grid or a key; when a grid's
 // voxels are not the metadata's (size, an axis-aligned frame at the origin) or it holds a
 // non-finite value or a negative weight. The values of the metadata are checked by the volume
