@@ -532,8 +532,9 @@ Status ReadVdb(const std::string& path, Grids* grids, VdbMetadata* metadata) {
     limits.extra_memory_bytes = (size_t{1} << 30) + 16 * bytes.size();
     limits.max_result_bytes = (size_t{1} << 30) + 16 * bytes.size();
     std::string flat;
-    SONARMAP_RETURN_IF_ERROR(RunIsolated(
-        path + ": damaged although its checksum matches: OpenVDB's reader", limits,
+    const std::string reader = path + ": OpenVDB's reader";
+    const Status isolated = RunIsolated(
+        reader, limits,
         [&](std::string* result) {
             Grids g;
             VdbMetadata m;
@@ -552,7 +553,20 @@ Status ReadVdb(const std::string& path, Grids* grids, VdbMetadata* metadata) {
             result->swap(w.bytes());
             return Status::Ok();
         },
-        &flat));
+        &flat);
+    if (!isolated.ok()) {
+        // A crash or a hang of the reader means the file is damaged, though its checksum
+        // matches; a process that could not be started says only that (no verdict on the file).
+        const std::string& said = isolated.message();
+        for (const char* how :
+             {" crashed", " did not finish", " needs more memory", " returned more than"}) {
+            if (said.rfind(reader + how, 0) == 0) {
+                return Status(isolated.code(), path + ": damaged although its checksum matches: " +
+                                                   said.substr(path.size() + 2));
+            }
+        }
+        return isolated;
+    }
     std::vector<char>().swap(bytes);  // the file's bytes are not needed any more
     // The child's answer is checked as input: a reader that corrupted its heap without
     // crashing may have sent anything.
