@@ -119,6 +119,17 @@ BENCHMARK_CAPTURE(BM_Volume, cones_coarse_validated_no_eq2c, NoSilenceIncidence(
     ->Iterations(1)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
+// The default without Eq. 2d (echoes farther along a surface spare its band): its cost.
+volume::VolumeConfig NoSpareSurfaceBand() {
+    volume::VolumeConfig c = Config(true, volume::CarveMode::kCoarse, true, true);
+    c.spare_surface_band = false;
+    return c;
+}
+BENCHMARK_CAPTURE(BM_Volume, cones_coarse_validated_no_eq2d, NoSpareSurfaceBand())
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Volume, cones_coarse, Config(true, volume::CarveMode::kCoarse, false, true))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)

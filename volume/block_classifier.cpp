@@ -18,7 +18,8 @@ BlockClassifier::BlockClassifier(const PreparedScan& scan, const SensorModel& se
       l_miss_(static_cast<float>(config.log_odds_miss)),
       l_noret_(static_cast<float>(config.log_odds_no_return)),
       carve_(config.carve != CarveMode::kNone),
-      behind_balls_(shortcuts.behind_balls) {
+      behind_balls_(shortcuts.behind_balls),
+      spare_surface_band_(config.spare_surface_band) {
     cone_h_rad_ = (static_cast<float>(cone.WindowX()) + 0.5f) * projection.step_h;
     cone_v_rad_ = (static_cast<float>(cone.WindowY()) + 0.5f) * projection.step_v;
     half_px_h_rad_ = 0.5f * projection.step_h;
@@ -107,7 +108,10 @@ BallClass BlockClassifier::Classify(const Eigen::Vector3f& c, float radius, Regi
             if (dmax >= s.min_range_m - truncation_m_) out.region = Region::kMixed;
             return out;
         }
-        if (s.echoes == 0 || dmax < s.min_range_m - band_m_) {
+        // Eq. (2d): before every echo, and clear of the band of every fitted surface.
+        const bool off_surfaces = !spare_surface_band_ || dmax < s.surface_min_m - band_m_ ||
+                                  dmin > s.surface_max_m + band_m_;
+        if (s.echoes == 0 || (dmax < s.min_range_m - band_m_ && off_surfaces)) {
             const float n = static_cast<float>(s.echoes + s.no_returns);
             out.free_dl = (s.echoes * l_miss_ + s.no_returns * l_noret_) / n;
             out.free_silent_dl = s.no_returns * l_noret_ / n;

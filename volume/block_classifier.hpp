@@ -74,7 +74,7 @@ class BlockClassifier {
     float cone_h_rad_, cone_v_rad_;        // cone half window + half a pixel, radians
     float half_px_h_rad_, half_px_v_rad_;  // half a pixel, radians
     float band_m_, truncation_m_, l_miss_, l_noret_;
-    bool carve_, behind_balls_;
+    bool carve_, behind_balls_, spare_surface_band_;
 };
 
 }  // namespace sonarmap::volume

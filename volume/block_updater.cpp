@@ -73,6 +73,7 @@ BlockUpdater::BlockUpdater(const PreparedScan& scan, const SensorModel& sensor,
       skip_clamped_(shortcuts.skip_clamped_free && config.log_odds_miss <= 0.0 &&
                     config.log_odds_no_return <= 0.0),
       silence_incidence_(config.silence_incidence && config.log_odds_no_return < 0.0),
+      spare_surface_band_(config.spare_surface_band),
       silent_full_cos_(static_cast<float>(std::cos(config.silent_full_deg * M_PI / 180.0))),
       silent_none_cos_(static_cast<float>(std::cos(config.silent_none_deg * M_PI / 180.0))) {
     params_.band_m = static_cast<float>(config.noise_band_m);
@@ -205,23 +206,26 @@ size_t BlockUpdater::Voxels(const BlockLeaves& b, const Frame& f, int i0, int j0
             const int pix = py * w + px;
             const size_t ps = static_cast<size_t>(pix);
             // Eq. (3) from the surface of p's cone (Eq. 3a).
-            float w_new = 0.0f, sdf = 0.0f;
+            float w_new = 0.0f, sdf = 0.0f, surface_m = 1e30f;
             if (surface.range_m[ps] > 0.0f) {
-                const float s = surface.RangeAt(pix, fx - px, fy - py) - d;
+                const float at = surface.RangeAt(pix, fx - px, fy - py);
+                const float s = at - d;
                 if (std::abs(s) <= trunc) w_new = surface.weight[ps], sdf = s;
+                if (spare_surface_band_) surface_m = at;
             }
             // Eq. (2) from p's cone window: the two common cases precomputed.
             const float near = cones.near_m[ps], far = cones.far_m[ps];
             bool speaks = false;
             float dl = 0.0f, silent_dl = 0.0f;
-            if (carve && (near <= 0.0f || d < near - band)) {
+            if (carve && (near <= 0.0f || d < near - band) &&
+                std::abs(surface_m - d) > band) {  // before every entry, off the surface band
                 speaks = d < range_max && (near > 0.0f || cones.silent_g[ps] > 0.0f);
                 dl = cones.free_dl[ps], silent_dl = cones.free_silent_dl[ps];
             } else if (near > 0.0f && d > far + band) {
                 speaks = carve && cones.silent_g[ps] > 0.0f && d < range_max;
                 dl = silent_dl = cones.behind_dl[ps];
             } else if (near > 0.0f && (carve || d >= near - trunc)) {
-                speaks = cones.DeltaLogOdds(pix, d, params_, &dl, &silent_dl);
+                speaks = cones.DeltaLogOdds(pix, d, params_, &dl, &silent_dl, surface_m);
             }
             if (!speaks && w_new <= 0.0f) continue;
             if (speaks) {

@@ -77,6 +77,7 @@ class BlockUpdater {
     float range_far_m_, min_range_m_, l_min_;
     bool skip_clamped_;  // shortcuts.skip_clamped_free, when misses and no-returns are <= 0
     bool silence_incidence_;
+    bool spare_surface_band_;
     float silent_full_cos_, silent_none_cos_;
 };
 

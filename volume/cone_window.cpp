@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "volume/surface_fit.hpp"
+
 namespace sonarmap::volume {
 
 void BuildConeWindows(const std::vector<float>& range_m, const SensorModel& sensor,
@@ -18,6 +20,7 @@ void BuildConeWindows(const std::vector<float>& range_m, const SensorModel& sens
     // Every per-pixel value is written below; entries beyond count[p] are never read.
     c.entry_range_m.resize(n * static_cast<size_t>(c.stride));
     c.entry_g.resize(n * static_cast<size_t>(c.stride));
+    c.entry_same_surface.resize(n * static_cast<size_t>(c.stride));
     c.count.resize(n);
     c.near_m.resize(n);
     c.far_m.resize(n);
@@ -33,6 +36,7 @@ void BuildConeWindows(const std::vector<float>& range_m, const SensorModel& sens
                 const size_t p = static_cast<size_t>(y * w + x);
                 size_t k = p * static_cast<size_t>(c.stride);
                 float near = 1e30f, far = 0.0f, echo_g = 0.0f, silent_g = 0.0f;
+                const float r_p = range_m[p];
                 for (int q = std::max(0, y - ky); q <= std::min(h - 1, y + ky); ++q) {
                     for (int i = std::max(0, x - kx); i <= std::min(w - 1, x + kx); ++i) {
                         const float r = range_m[static_cast<size_t>(q * w + i)];
@@ -42,6 +46,11 @@ void BuildConeWindows(const std::vector<float>& range_m, const SensorModel& sens
                             silent_g += g;
                             continue;
                         }
+                        const float edge =
+                            kDepthEdgeMPerPixel *
+                            static_cast<float>(std::max(std::abs(i - x), std::abs(q - y)));
+                        c.entry_same_surface[k] =
+                            r > 0.0f && r_p > 0.0f && std::abs(r - r_p) <= edge;
                         c.entry_range_m[k] = r, c.entry_g[k] = g, ++k;
                         near = std::min(near, std::abs(r)), far = std::max(far, std::abs(r));
                         if (r > 0.0f) echo_g += g;

@@ -38,6 +38,9 @@ struct ConeWindows {
     std::vector<float> free_dl;         // Eq. (2) before every entry (free-space carving)
     std::vector<float> free_silent_dl;  // the silent pixels' part of free_dl
     std::vector<float> behind_dl;       // Eq. (2) behind every entry, d < range_max (carving)
+    // [p * stride + k]: 1 when that echo is on the surface p's own echo is on (the fit's
+    // depth-edge test, volume/surface_fit.hpp), 0 across a depth edge or for a ghost.
+    std::vector<std::uint8_t> entry_same_surface;
 
     // Eq. (2) at distance d on p's axis, from the entries. `carve` false (TSDF band only):
     // misses count only within the truncation band and silent pixels not at all. Returns false
@@ -47,8 +50,14 @@ struct ConeWindows {
         float l_hit, l_miss, l_noret, l_ghost;
         bool carve;
     };
-    bool DeltaLogOdds(int p, float d, const Params& params, float* dl,
-                      float* silent_dl = nullptr) const {
+    // `surface_m` (Eq. 2d): the range of the surface p's own cone saw along the voxel's
+    // direction (volume/surface_fit.hpp; 1e30 for none or with Eq. 2d off). An echo of that same
+    // surface beyond the voxel is no miss when the voxel lies within the band of the surface:
+    // it only counts in the denominator, as a hidden voxel does. A cone that meets a surface
+    // obliquely spans a long range interval, and its strongest echo can lie far beyond the point
+    // where it meets the surface at the voxel. Echoes across a depth edge stay misses.
+    bool DeltaLogOdds(int p, float d, const Params& params, float* dl, float* silent_dl = nullptr,
+                      float surface_m = 1e30f) const {
         const size_t begin = static_cast<size_t>(p) * static_cast<size_t>(stride);
         float sum_g = 0.0f, sum = 0.0f;
         if (params.carve && d < params.range_max_m) {
@@ -64,8 +73,11 @@ struct ConeWindows {
             }
             const float sdf = r - d;
             if (sdf > params.band_m) {
-                if (params.carve || sdf <= params.truncation_m)
+                if (entry_same_surface[k] != 0 && std::abs(surface_m - d) <= params.band_m) {
+                    sum_g += g;  // the voxel is at or behind the surface its cone saw
+                } else if (params.carve || sdf <= params.truncation_m) {
                     sum_g += g, sum += g * params.l_miss;
+                }
             } else if (sdf >= -params.band_m) {
                 sum_g += g, sum += g * params.l_hit;
             } else {

@@ -10,8 +10,7 @@ namespace sonarmap::volume {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
-constexpr float kEdgeM = 0.5f;   // neighbours farther apart in range than this per pixel
-                                 // step are across a depth edge
+constexpr float kEdgeM = kDepthEdgeMPerPixel;
 constexpr float kRidge = 1e-3f;  // lambda of Eq. (3a), relative to sum g_i
 
 // Central (or one-sided) difference of the range along one image axis, per pixel step; 0 when

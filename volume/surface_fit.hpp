@@ -33,6 +33,10 @@
 
 namespace sonarmap::volume {
 
+// Neighbouring echoes farther apart in range than this per pixel step are across a depth edge:
+// another surface, left out of the fit.
+constexpr float kDepthEdgeMPerPixel = 0.5f;
+
 struct SurfaceFit {
     std::vector<float> range_m;           // a of Eq. (3a); 0 where the pixel has no echo
     std::vector<float> slope_x, slope_y;  // bx, by: metres of range per pixel step

@@ -43,6 +43,11 @@ struct VolumeConfig {
     // accuracy everywhere; 70 / 85 61.4 %.
     double silent_full_deg = 50.0;
     double silent_none_deg = 75.0;
+    // Eq. 2d (docs/volume.md): a voxel within the noise band of the surface its own cone saw
+    // takes no miss from an echo of that same surface farther along a neighbouring cone. Cones
+    // that meet a floor obliquely report echoes far along it, and those misses carved away
+    // floor the sonar had mapped (the pier's whole dive: 94.8 -> 95.6 % complete with it).
+    bool spare_surface_band = true;
 
     // Beam cones: each voxel is seen by every pixel whose beam (Gaussian, FWHM = beam width)
     // covers it within +-cone_span beam widths. false = thin rays (nearest pixel only).

@@ -37,6 +37,7 @@ struct IntegrateArgs {
     bool no_cones = false;
     bool no_multipath_filter = false;
     bool no_silence_incidence = false;
+    bool no_spare_surface_band = false;
     bool no_shape_prior = false;
     bool eval = false;
     bool quiet = false;
@@ -80,6 +81,7 @@ int RunIntegrate(const IntegrateArgs& args) {
     config.raycast_validation = !args.no_multipath_filter;
     config.volumetric_multipath = !args.no_multipath_filter;
     config.silence_incidence = !args.no_silence_incidence;
+    config.spare_surface_band = !args.no_spare_surface_band;
     config.validation_cylinders = !args.no_shape_prior;
     config.keep_scans_for_submaps = false;  // fixed poses: nothing will be re-fused
     Result<volume::SonarVolume> volume =
@@ -121,6 +123,7 @@ int RunIntegrate(const IntegrateArgs& args) {
     j["cones"] = !args.no_cones;
     j["multipath_filter"] = !args.no_multipath_filter;
     j["silence_incidence"] = !args.no_silence_incidence;
+    j["spare_surface_band"] = !args.no_spare_surface_band;
     j["shape_prior"] = !args.no_shape_prior && !args.no_multipath_filter;
     if (*origin) j["origin"] = engine::GeoOriginJson(**origin);
     j["scans"] = n;
@@ -196,6 +199,9 @@ void AddIntegrateCommand(CLI::App& app, CommandList* commands) {
     sub->add_flag("--no-silence-incidence", args->no_silence_incidence,
                   "Silent beams carve mapped surfaces whatever the angle they meet them at "
                   "(docs/volume.md, Eq. 2c off)");
+    sub->add_flag("--no-spare-surface-band", args->no_spare_surface_band,
+                  "Echoes farther along a surface carve the voxels at the surface a cone saw "
+                  "(docs/volume.md, Eq. 2d off)");
     sub->add_flag("--eval", args->eval,
                   "Score the mesh against the dataset's ground truth into report.json");
     sub->add_flag("--quiet", args->quiet, "No progress line");

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
+#include "volume/cone_window.hpp"
 #include "volume/sonar_volume.hpp"
 
 namespace sonarmap::volume {
@@ -52,6 +56,53 @@ TEST(BeamCone, WeightIsOneOnAxisAndHalfAtHalfBeamWidth) {
     const double half_px_v = 0.5 * s.beam_width_vertical_deg / (s.fov_vertical_deg / 63.0);
     EXPECT_NEAR(cone.WeightY(static_cast<float>(half_px_v)), 0.5f, 0.02f);
     EXPECT_EQ(cone.WeightX(5.0f), 0.0f);  // outside the cone
+}
+
+// Eq. 2d on one pixel's cone window. The rows below p (py + 1, py + 2: farther along a floor)
+// report the floor 0.3 and 0.6 m beyond p's echo at 6 m. A voxel in the band of the surface p's
+// cone saw takes no miss from them; a voxel before that band, or beyond it, takes the same
+// evidence as without Eq. 2d; and echoes across a depth edge stay misses.
+TEST(ConeWindows, AnEchoFartherAlongTheSameSurfaceIsNoMissAtThatSurface) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const VolumeConfig config;
+    const BeamCone cone(sensor, true, config.cone_span);
+    const int px = 128, py = 32, p = py * sensor.width + px;
+    const ConeWindows::Params params{
+        static_cast<float>(config.noise_band_m),   static_cast<float>(config.TruncationM()),
+        static_cast<float>(sensor.range_max_m),    static_cast<float>(config.log_odds_hit),
+        static_cast<float>(config.log_odds_miss),  static_cast<float>(config.log_odds_no_return),
+        static_cast<float>(config.log_odds_ghost), true};
+    const auto windows_of = [&](float step_m) {
+        std::vector<float> range(static_cast<size_t>(sensor.width * sensor.height));
+        for (int y = 0; y < sensor.height; ++y) {
+            for (int x = 0; x < sensor.width; ++x) {
+                range[static_cast<size_t>(y * sensor.width + x)] =
+                    6.0f + step_m * static_cast<float>(std::max(0, y - py)) +
+                    0.1f * static_cast<float>(std::min(0, y - py));
+            }
+        }
+        ConeWindows windows;
+        BuildConeWindows(range, sensor, config, cone, &windows);
+        return windows;
+    };
+    const auto dl = [&](const ConeWindows& w, float d, float surface_m) {
+        float value = 0.0f;
+        EXPECT_TRUE(w.DeltaLogOdds(p, d, params, &value, nullptr, surface_m));
+        return value;
+    };
+    const ConeWindows floor = windows_of(0.3f);
+    ASSERT_EQ(floor.count[static_cast<size_t>(p)], floor.stride) << "3 x 5 echoes";
+    // In the band: only the hit of p's row speaks (the rows above are hidden at 6.05 m).
+    const float spared = dl(floor, 6.05f, 6.0f), carved = dl(floor, 6.05f, 1e30f);
+    EXPECT_GT(spared, carved + 0.1f);
+    EXPECT_NEAR(spared, dl(floor, 6.05f, 6.0f + 0.09f), 1e-6f);
+    // Before the band and beyond it: misses as before.
+    EXPECT_FLOAT_EQ(dl(floor, 5.5f, 6.0f), dl(floor, 5.5f, 1e30f));
+    EXPECT_LT(dl(floor, 5.5f, 6.0f), 0.0f);
+    EXPECT_FLOAT_EQ(dl(floor, 6.2f, 6.0f), dl(floor, 6.2f, 1e30f));
+    // Rows 2 m farther per step are another surface across a depth edge: still misses.
+    const ConeWindows edge = windows_of(2.0f);
+    EXPECT_FLOAT_EQ(dl(edge, 6.05f, 6.0f), dl(edge, 6.05f, 1e30f));
 }
 
 }  // namespace

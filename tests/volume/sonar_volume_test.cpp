@@ -179,6 +179,66 @@ TEST(SonarVolume, SilenceCarvesASurfaceMetSquarelyButNotOneSkimmed) {
     EXPECT_EQ(squared_left[1], 0);
 }
 
+// Eq. 2d: a patch of floor mapped from above, then passed at a distance by a sonar gliding
+// 2.5 m above the floor, beside it (as the pier's seabed from the next lane), with the footprint
+// smear of real beams. A cone that meets the floor obliquely spans up to a metre of range and
+// reports an echo from anywhere along it, so the cones next to a voxel on the floor often report
+// the floor farther on. Counted as misses, those echoes carve the floor the map holds; within the
+// band of the surface the voxel's own cone saw they are not misses.
+TEST(SonarVolume, AFloorMetObliquelyIsNotCarvedByEchoesFartherAlongIt) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Raycaster truth =
+        MakeRaycaster(testing::PlaneMesh({8.0, 0.0, -2.0}, Eigen::Vector3d::UnitZ(), 25.0));
+    const auto in_patch = [](float x, float y) {
+        return x >= 4.0f && x <= 8.0f && std::abs(y) <= 1.0f;
+    };
+    std::vector<double> mapped, covered, mean_m;
+    for (bool spare : {true, false}) {
+        VolumeConfig config;
+        config.spare_surface_band = spare;
+        SonarVolume volume = MakeVolume(config);
+        const auto coverage = [&] {
+            const Raycaster map = MakeRaycaster(volume.ExtractMesh());
+            int points = 0, near = 0;
+            for (float fx = 4.0f; fx <= 8.0f; fx += 0.1f) {
+                for (float fy = -1.0f; fy <= 1.0f; fy += 0.1f) {
+                    ++points;
+                    near += map.ClosestPoint({fx, fy, -2.0f}, 0.2f).found();
+                }
+            }
+            return static_cast<double>(near) / points;
+        };
+        int index = 0;
+        for (int i = 0; i < 10; ++i, ++index) {  // from above
+            const double x = 2.0 + 0.4 * i;
+            const Eigen::Isometry3d T = LookAt({x, 0.0, 1.0}, {x + 3.0, 0.0, -2.0});
+            ASSERT_TRUE(
+                volume.Integrate(testing::RenderFootprintScan(truth, sensor, T, index), T).ok());
+        }
+        mapped.push_back(coverage());
+        for (int i = 0; i < 60; ++i, ++index) {  // beside it: 5-14 m away, 63-80 deg
+            const double x = -6.0 + 0.1 * i;
+            const Eigen::Isometry3d T = LookAt({x, 3.0, 0.5}, {x + 8.0, 3.0, -2.0});
+            ASSERT_TRUE(
+                volume.Integrate(testing::RenderFootprintScan(truth, sensor, T, index), T).ok());
+        }
+        covered.push_back(coverage());
+        double sum = 0.0;
+        int n = 0;
+        for (const Eigen::Vector3f& v : volume.ExtractMesh().vertices) {
+            if (!in_patch(v.x(), v.y())) continue;
+            sum += std::abs(v.z() + 2.0f), ++n;
+        }
+        ASSERT_GT(n, 0);
+        mean_m.push_back(sum / n);
+    }
+    ASSERT_GE(mapped[0], 0.95) << "the patch must first be mapped";
+    ASSERT_GE(mapped[1], 0.95);
+    EXPECT_GE(covered[0], 0.90) << "passing beside it must leave it";
+    EXPECT_GE(covered[0], covered[1] + 0.10) << "without Eq. 2d the farther echoes carve it";
+    EXPECT_LT(mean_m[0], 0.03);
+}
+
 // A ghost behind a wall the map already holds is rejected by the raycast validation.
 TEST(SonarVolume, EchoBehindAKnownWallIsSuppressedAndCounted) {
     const SensorModel sensor = SensorModel::Sonar3D15Navigation();
