@@ -73,10 +73,11 @@ struct ConeWindows {
             }
             const float sdf = r - d;
             if (sdf > params.band_m) {
-                if (entry_same_surface[k] != 0 && std::abs(surface_m - d) <= params.band_m) {
-                    sum_g += g;  // the voxel is at or behind the surface its cone saw
-                } else if (params.carve || sdf <= params.truncation_m) {
-                    sum_g += g, sum += g * params.l_miss;
+                if (params.carve || sdf <= params.truncation_m) {
+                    sum_g += g;
+                    // Eq. (2d): no miss within the band of the surface the voxel's cone saw.
+                    if (entry_same_surface[k] == 0 || std::abs(surface_m - d) > params.band_m)
+                        sum += g * params.l_miss;
                 }
             } else if (sdf >= -params.band_m) {
                 sum_g += g, sum += g * params.l_hit;
