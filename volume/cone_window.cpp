@@ -46,11 +46,7 @@ void BuildConeWindows(const std::vector<float>& range_m, const SensorModel& sens
                             silent_g += g;
                             continue;
                         }
-                        const float edge =
-                            kDepthEdgeMPerPixel *
-                            static_cast<float>(std::max(std::abs(i - x), std::abs(q - y)));
-                        c.entry_same_surface[k] =
-                            r > 0.0f && r_p > 0.0f && std::abs(r - r_p) <= edge;
+                        c.entry_same_surface[k] = OnSameSurface(r, r_p, i - x, q - y);
                         c.entry_range_m[k] = r, c.entry_g[k] = g, ++k;
                         near = std::min(near, std::abs(r)), far = std::max(far, std::abs(r));
                         if (r > 0.0f) echo_g += g;

@@ -47,9 +47,7 @@ Plane FitPlane(const std::vector<float>& range_m, int w, int h, int x, int y, in
             // Ranges relative to r0 keep the float sums well conditioned.
             const float r = range_m[static_cast<size_t>(q * w + i)];
             const float e = r - r0;
-            if (!(r > 0.0f) || std::abs(e) > kEdgeM * std::max(std::abs(dx), std::abs(dy))) {
-                continue;
-            }
+            if (!OnSameSurface(r, r0, dx, dy)) continue;
             const float g = cone.WindowWeight(dx, dy);
             if (g <= 0.0f) continue;
             const float fx = static_cast<float>(dx), fy = static_cast<float>(dy);

@@ -25,6 +25,9 @@
 // with the echoes that support the surface estimate.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "core/sensor_model.hpp"
@@ -36,6 +39,13 @@ namespace sonarmap::volume {
 // Neighbouring echoes farther apart in range than this per pixel step are across a depth edge:
 // another surface, left out of the fit.
 constexpr float kDepthEdgeMPerPixel = 0.5f;
+
+// Whether the echo r at (dx, dy) pixels from an echo r0 lies on r0's surface (both > 0): the
+// fit's depth-edge test, also Eq. 2d's "same surface" (volume/cone_window.hpp).
+inline bool OnSameSurface(float r, float r0, int dx, int dy) {
+    const int steps = std::max(std::abs(dx), std::abs(dy));
+    return r > 0.0f && r0 > 0.0f && std::abs(r - r0) <= kDepthEdgeMPerPixel * steps;
+}
 
 struct SurfaceFit {
     std::vector<float> range_m;           // a of Eq. (3a); 0 where the pixel has no echo

@@ -72,23 +72,29 @@ TEST(ConeWindows, AnEchoFartherAlongTheSameSurfaceIsNoMissAtThatSurface) {
         static_cast<float>(sensor.range_max_m),    static_cast<float>(config.log_odds_hit),
         static_cast<float>(config.log_odds_miss),  static_cast<float>(config.log_odds_no_return),
         static_cast<float>(config.log_odds_ghost), true};
-    const auto windows_of = [&](float step_m) {
+    // Rows from `silent_from` on return nothing.
+    const auto windows_of = [&](float step_m, int silent_from = 1 << 20) {
         std::vector<float> range(static_cast<size_t>(sensor.width * sensor.height));
         for (int y = 0; y < sensor.height; ++y) {
             for (int x = 0; x < sensor.width; ++x) {
                 range[static_cast<size_t>(y * sensor.width + x)] =
-                    6.0f + step_m * static_cast<float>(std::max(0, y - py)) +
-                    0.1f * static_cast<float>(std::min(0, y - py));
+                    y >= silent_from ? 0.0f
+                                     : 6.0f + step_m * static_cast<float>(std::max(0, y - py)) +
+                                           0.1f * static_cast<float>(std::min(0, y - py));
             }
         }
         ConeWindows windows;
         BuildConeWindows(range, sensor, config, cone, &windows);
         return windows;
     };
-    const auto dl = [&](const ConeWindows& w, float d, float surface_m) {
+    const auto dl_with = [&](const ConeWindows& w, float d, float surface_m,
+                             const ConeWindows::Params& with) {
         float value = 0.0f;
-        EXPECT_TRUE(w.DeltaLogOdds(p, d, params, &value, nullptr, surface_m));
+        EXPECT_TRUE(w.DeltaLogOdds(p, d, with, &value, nullptr, surface_m));
         return value;
+    };
+    const auto dl = [&](const ConeWindows& w, float d, float surface_m) {
+        return dl_with(w, d, surface_m, params);
     };
     const ConeWindows floor = windows_of(0.3f);
     ASSERT_EQ(floor.count[static_cast<size_t>(p)], floor.stride) << "3 x 5 echoes";
@@ -103,6 +109,12 @@ TEST(ConeWindows, AnEchoFartherAlongTheSameSurfaceIsNoMissAtThatSurface) {
     // Rows 2 m farther per step are another surface across a depth edge: still misses.
     const ConeWindows edge = windows_of(2.0f);
     EXPECT_FLOAT_EQ(dl(edge, 6.05f, 6.0f), dl(edge, 6.05f, 1e30f));
+    // Carving off (TSDF band only): an echo beyond the truncation band says nothing, spared or
+    // not. Row py + 2 (0.55 m beyond the voxel) weighs as little as if it were silent.
+    ConeWindows::Params band_only = params;
+    band_only.carve = false;
+    EXPECT_FLOAT_EQ(dl_with(floor, 6.05f, 6.0f, band_only),
+                    dl_with(windows_of(0.3f, py + 2), 6.05f, 6.0f, band_only));
 }
 
 }  // namespace
