@@ -8,7 +8,7 @@
 //              [--start windows|truth] [--ranges reported|direct|truth]
 //              [--keep-materials 1,3] [--truth-materials 1] [--no-gravity]
 //              [--surfaces default|on|off] [--shift X Y Z] [--submap-window W]
-//              [--degenerate-ratio R]
+//              [--degenerate-ratio R] [--anchor [--anchor-sigma S]]
 //
 // Q and T are keyframe numbers (loops.csv's `query` and `target`). The keyframes' scans come
 // from DATASET, their poses from RUN_DIR/keyframes.csv (the run's final estimates),
@@ -20,6 +20,9 @@
 // loop settings. With --no-gravity the scans are preprocessed as a sonar-only run's are
 // (footprint test and re-angling, frontend::PreprocessFor). --surfaces turns the
 // surface-consistent refinement of loops (refine_surfaces) on or off against the default.
+// --anchor also registers q (from the verified pose) and t (from its own) point to point, with
+// the sonar-only odometry's registration (threshold sigma S, default 0.1 m), against t's submap
+// without t, and prints the loop T_t_q those two give beside the verified one.
 // Ranges: as reported; only the direct pixels
 // (the labels); or each direct pixel's axis ray-cast against the truth mesh. The truth mesh's
 // triangle labels (material ids, sim/materials.hpp) pick the pixels kept (--keep-materials)
@@ -47,6 +50,8 @@
 #include "core/scan.hpp"
 #include "frontend/odometry.hpp"
 #include "frontend/preprocess.hpp"
+#include "frontend/registration.hpp"
+#include "frontend/voxel_hash_map.hpp"
 #include "io/csv.hpp"
 #include "io/dataset.hpp"
 #include "io/tum.hpp"
@@ -61,7 +66,8 @@ struct Args {
     std::vector<double> shift;  // query-side start offset, m in the query keyframe's frame
     int query = -1, target = -1, from = 0, to = 300, submap_window = -1;
     double degenerate_ratio = -1.0;
-    bool range_bias = false, no_gravity = false;
+    bool range_bias = false, no_gravity = false, anchor = false;
+    double anchor_sigma_m = 0.1;
 };
 
 int Fail(const Status& status) {
@@ -174,6 +180,11 @@ int main(int argc, char** argv) {
     app.add_option("--shift", args.shift, "Start the query side this far off (x y z, m, its frame)")
         ->expected(3);
     app.add_flag("--no-gravity", args.no_gravity, "Sonar-only keyframes (no tilt constraint)");
+    app.add_flag("--anchor", args.anchor,
+                 "Also re-anchor the loop: q and t both registered point to point (the "
+                 "sonar-only odometry's registration) against t's submap without t");
+    app.add_option("--anchor-sigma", args.anchor_sigma_m,
+                   "--anchor: the registration's threshold sigma (gate 3 sigma, kernel sigma/3)");
     app.add_flag("--range-bias", args.range_bias, "Reported minus true range by incidence");
     app.add_option("--from", args.from, "--range-bias: first scan");
     app.add_option("--to", args.to, "--range-bias: one past the last scan");
@@ -338,6 +349,55 @@ int main(int argc, char** argv) {
         args.query, args.target, args.windows.c_str(), args.ranges.c_str(), c.reason.c_str(),
         c.inlier_ratio, c.overlap, e.norm(),
         Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, e.x(), e.y(), e.z());
+    if (args.anchor) {
+        // t's submap without t, in t's frame, downsampled as the odometry's local map is.
+        frontend::OdometryConfig odometry_config;
+        odometry_config.prior.kind = frontend::PriorKind::kConstantVelocity;
+        const double voxel_m = odometry_config.map.voxel_size_m;
+        frontend::VoxelHashMap map(voxel_m, 1e6, odometry_config.map.max_points_per_voxel);
+        const Eigen::Isometry3d T_t_world = T_world_keyframe[args.target].inverse();
+        for (int k = args.target - config.submap_window; k <= args.target + config.submap_window;
+             ++k) {
+            if (k < 0 || k >= n || k == args.target) continue;
+            std::vector<Eigen::Vector3d> points;
+            for (const Eigen::Vector3f& p : keyframes[k].points_sonar)
+                points.push_back(p.cast<double>());
+            points = frontend::VoxelDownsample(points, 0.5 * voxel_m);
+            const Eigen::Isometry3d T_t_k = T_t_world * T_world_keyframe[k];
+            for (Eigen::Vector3d& p : points) p = T_t_k * p;
+            map.AddPoints(points);
+        }
+        const frontend::RegistrationConfig registration =
+            frontend::RegistrationFor(odometry_config, true);
+        const auto dense = [&](int k) {
+            std::vector<Eigen::Vector3d> points;
+            for (const Eigen::Vector3f& p : keyframes[k].points_sonar)
+                points.push_back(p.cast<double>());
+            return points;
+        };
+        const double sigma = args.anchor_sigma_m;
+        const frontend::RegistrationResult q_in_submap = frontend::RegisterScan(
+            dense(args.query), map, c.T_target_query, 3.0 * sigma, sigma / 3.0, registration);
+        const frontend::RegistrationResult t_in_submap =
+            frontend::RegisterScan(dense(args.target), map, Eigen::Isometry3d::Identity(),
+                                   3.0 * sigma, sigma / 3.0, registration);
+        const Eigen::Isometry3d anchored =
+            t_in_submap.T_world_sonar.inverse() * q_in_submap.T_world_sonar;
+        const auto describe = [&](const char* name, const Eigen::Isometry3d& T) {
+            const Eigen::Isometry3d err = true_relative.inverse() * T;
+            const Eigen::AngleAxisd aa(err.linear());
+            const Eigen::Vector3d rv = aa.angle() * aa.axis() * 180.0 / M_PI;
+            std::printf("%s error %.3f m %.2f deg (roll %+.2f pitch %+.2f yaw %+.2f)\n", name,
+                        err.translation().norm(), aa.angle() * 180.0 / M_PI, rv.x(), rv.y(),
+                        rv.z());
+        };
+        describe("verified", c.T_target_query);
+        describe("q in submap (t as the odometry has it)", q_in_submap.T_world_sonar);
+        describe("anchored (t and q both in the submap)", anchored);
+        std::printf("anchor: q %d / t %d correspondences, %d / %d iterations\n",
+                    q_in_submap.correspondences, t_in_submap.correspondences,
+                    q_in_submap.iterations, t_in_submap.iterations);
+    }
     // Machine-readable: the match's and the true T_t_q (tx ty tz qx qy qz qw each).
     for (const Eigen::Isometry3d* T : {&c.T_target_query, &true_relative}) {
         const Eigen::Quaterniond q(T->linear());
