@@ -15,22 +15,6 @@ VoxelHashMap::VoxelHashMap(double voxel_size_m, double max_distance_m, int max_p
     Rehash(1 << 16);
 }
 
-std::uint64_t VoxelHashMap::Key(const Voxel& v) {
-    // 21 bits an axis: +-1 M voxels, +-157 km at 0.15 m.
-    constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
-    return ((static_cast<std::uint64_t>(v.x()) & kMask) << 42) |
-           ((static_cast<std::uint64_t>(v.y()) & kMask) << 21) |
-           (static_cast<std::uint64_t>(v.z()) & kMask);
-}
-
-int VoxelHashMap::Find(std::uint64_t key, size_t hash) const {
-    const size_t mask = table_.size() - 1;
-    for (size_t slot = hash & mask;; slot = (slot + 1) & mask) {
-        if (table_[slot].key == key) return table_[slot].block;
-        if (table_[slot].key == kEmpty) return -1;
-    }
-}
-
 void VoxelHashMap::Rehash(size_t table_size) {
     table_.assign(table_size, Slot{});
     const size_t mask = table_size - 1;
@@ -171,6 +155,15 @@ std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* dist
         const double d = (side(a) < 0 ? offset(a) : 1.0 - offset(a)) * voxel_m_;
         face2(a) = static_cast<float>(d * d);
     }
+    // Voxel k of the 8: own (0), then the neighbours across the faces (bits 1, 2, 4) nearest p.
+    const auto neighbour = [&](int k) {
+        return Voxel(centre.x() + ((k & 1) ? side.x() : 0), centre.y() + ((k & 2) ? side.y() : 0),
+                     centre.z() + ((k & 4) ? side.z() : 0));
+    };
+    // Their first hash slots, fetched ahead: the table is larger than the caches, and the search
+    // below visits them one after the other (~4 % of the sonar-only odometry's time).
+    const size_t mask = table_.size() - 1;
+    for (int k = 0; k < 8; ++k) __builtin_prefetch(&table_[VoxelHash{}(neighbour(k)) & mask]);
     float best2 = std::numeric_limits<float>::max();
     float second2 = std::numeric_limits<float>::max();  // a lower bound on any other point
     std::ptrdiff_t best = -1;
@@ -181,21 +174,19 @@ std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* dist
             second2 = std::min(second2, bound2);
             continue;
         }
-        const Voxel v(centre.x() + ((k & 1) ? side.x() : 0), centre.y() + ((k & 2) ? side.y() : 0),
-                      centre.z() + ((k & 4) ? side.z() : 0));
-        const std::uint64_t key = Key(v);
-        const int block = Find(key, VoxelHash{}(v));
+        const Voxel v = neighbour(k);
+        const int block = Find(Key(v), VoxelHash{}(v));
         if (block < 0) continue;
         const size_t first = static_cast<size_t>(block) * max_points_;
         const int count = counts_[static_cast<size_t>(block)];
+        // Branch-free running minimum and second minimum (the same answer as comparing in
+        // turn: a tie with the best becomes the second, the first of equal points stays best).
         for (int i = 0; i < count; ++i) {
             const float d2 = (points_[first + i] - p).squaredNorm();
-            if (d2 < best2) {
-                second2 = best2;
-                best2 = d2, best = static_cast<std::ptrdiff_t>(first + i);
-            } else if (d2 < second2) {
-                second2 = d2;
-            }
+            const bool nearer = d2 < best2;
+            second2 = std::min(second2, std::max(best2, d2));
+            best = nearer ? static_cast<std::ptrdiff_t>(first + i) : best;
+            best2 = std::min(best2, d2);
         }
     }
     *distance2 = best2;

@@ -96,9 +96,23 @@ class VoxelHashMap {
     std::ptrdiff_t Closest(const Eigen::Vector3d& p_world, float* distance2,
                            NearestMemo* memo) const;
     void UpdateNormal(size_t block);
-    static std::uint64_t Key(const Voxel& v);
+    // Defined here so that Closest's inner loop inlines them (out of line they were ~10 % of the
+    // sonar-only odometry's time).
+    static std::uint64_t Key(const Voxel& v) {
+        // 21 bits an axis: +-1 M voxels, +-157 km at 0.15 m.
+        constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
+        return ((static_cast<std::uint64_t>(v.x()) & kMask) << 42) |
+               ((static_cast<std::uint64_t>(v.y()) & kMask) << 21) |
+               (static_cast<std::uint64_t>(v.z()) & kMask);
+    }
     // Block index of voxel `key`, or -1.
-    int Find(std::uint64_t key, size_t hash) const;
+    int Find(std::uint64_t key, size_t hash) const {
+        const size_t mask = table_.size() - 1;
+        for (size_t slot = hash & mask;; slot = (slot + 1) & mask) {
+            if (table_[slot].key == key) return table_[slot].block;
+            if (table_[slot].key == kEmpty) return -1;
+        }
+    }
     void Rehash(size_t table_size);
 
     double voxel_m_;
