@@ -240,6 +240,28 @@ TEST(VoxelHashMapTest, ClosestNeighbourMatchesBruteForceWithinHalfAVoxel) {
     EXPECT_GT(checked, 1000);
 }
 
+// Two map points at the same distance: the search answers the first one stored, and the tie
+// leaves the memo no margin, so a query moved a hair towards the other one gets the other one.
+TEST(VoxelHashMapTest, ATieGoesToTheFirstPointAndIsNotRemembered) {
+    // One voxel, [0, 0.25)^3, binary fractions so that the two distances are exactly equal: a
+    // point on each side of the query, then a farther third.
+    VoxelHashMap map(0.25, 1e9, 8);
+    const Eigen::Vector3d first(0.0625, 0.125, 0.125), second(0.1875, 0.125, 0.125),
+        third(0.125, 0.21875, 0.125);
+    map.AddPoints({first, second, third});
+    const Eigen::Vector3d midway(0.125, 0.125, 0.125);
+    VoxelHashMap::NearestMemo memo;
+    Eigen::Vector3d closest;
+    double distance_m = 0.0;
+    ASSERT_TRUE(map.ClosestNeighbour(midway, &closest, &distance_m, &memo));
+    EXPECT_EQ(closest, first);
+    EXPECT_EQ(distance_m, 0.0625);
+    EXPECT_EQ(memo.margin, 0.0f);
+    const Eigen::Vector3d nudged = midway + Eigen::Vector3d(1.0 / 1024.0, 0.0, 0.0);
+    ASSERT_TRUE(map.ClosestNeighbour(nudged, &closest, &distance_m, &memo));
+    EXPECT_EQ(closest, second);
+}
+
 // A remembered answer (VoxelHashMap::NearestMemo) must be the answer a fresh search gives, for
 // queries that drift as ICP's do: many small moves that now and then cross a half-voxel border
 // (a new set of 8 voxels) or bring another map point nearer than the remembered one. Most of
