@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -63,6 +64,25 @@ struct PlaneSums {
         return *this;
     }
 };
+
+// The 27 voxel offsets in the order Nearest visits them: ring 0 (own), 1 (faces), 2 (edges),
+// 3 (corners), each ring in dx, dy, dz order.
+constexpr std::array<std::array<int, 3>, 27> RingOrder() {
+    std::array<std::array<int, 3>, 27> order{};
+    size_t n = 0;
+    for (int ring = 0; ring <= 3; ++ring) {
+        for (int dx = -1; dx <= 1; ++dx) {
+            for (int dy = -1; dy <= 1; ++dy) {
+                for (int dz = -1; dz <= 1; ++dz) {
+                    const int r = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) + (dz < 0 ? -dz : dz);
+                    if (r == ring) order[n++] = {dx, dy, dz};
+                }
+            }
+        }
+    }
+    return order;
+}
+constexpr std::array<std::array<int, 3>, 27> kRingOrder = RingOrder();
 
 }  // namespace
 
@@ -189,34 +209,27 @@ bool SurfelMap::Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen:
     double second2 = std::numeric_limits<double>::infinity();  // a lower bound on any other
     int best_surfel = -1, best_point = -1;
     // Own voxel, then the 6 face, 12 edge and 8 corner neighbours.
-    for (int ring = 0; ring <= 3; ++ring) {
-        for (int dx = -1; dx <= 1; ++dx) {
-            for (int dy = -1; dy <= 1; ++dy) {
-                for (int dz = -1; dz <= 1; ++dz) {
-                    if (std::abs(dx) + std::abs(dy) + std::abs(dz) != ring) continue;
-                    const Eigen::Vector3i d(dx, dy, dz);
-                    double bound2 = 0.0;
-                    for (int a = 0; a < 3; ++a) {
-                        bound2 += d(a) < 0 ? below2(a) : d(a) > 0 ? above2(a) : 0.0;
-                    }
-                    if (bound2 >= best2) {
-                        second2 = std::min(second2, bound2);
-                        continue;
-                    }
-                    const int found = Find(Key(v.x() + dx, v.y() + dy, v.z() + dz));
-                    if (found < 0) continue;
-                    const Surfel& s = surfels_[static_cast<size_t>(found)];
-                    for (size_t i = 0; i < s.points.size(); ++i) {
-                        const double d2 = (s.points[i] - p).squaredNorm();
-                        if (d2 < best2) {
-                            second2 = best2;
-                            best2 = d2, best_surfel = found, best_point = static_cast<int>(i);
-                        } else if (d2 < second2) {
-                            second2 = d2;
-                        }
-                    }
-                }
-            }
+    for (const std::array<int, 3>& d : kRingOrder) {
+        double bound2 = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            bound2 += d[a] < 0 ? below2(a) : d[a] > 0 ? above2(a) : 0.0;
+        }
+        if (bound2 >= best2) {
+            second2 = std::min(second2, bound2);
+            continue;
+        }
+        const int found = Find(Key(v.x() + d[0], v.y() + d[1], v.z() + d[2]));
+        if (found < 0) continue;
+        const Surfel& s = surfels_[static_cast<size_t>(found)];
+        // Branch-free nearest and second nearest (a tie with the best becomes the second, the
+        // first of equal points stays best), as frontend::VoxelHashMap::Closest.
+        for (size_t i = 0; i < s.points.size(); ++i) {
+            const double d2 = (s.points[i] - p).squaredNorm();
+            const bool nearer = d2 < best2;
+            second2 = std::min(second2, std::max(best2, d2));
+            best_surfel = nearer ? found : best_surfel;
+            best_point = nearer ? static_cast<int>(i) : best_point;
+            best2 = std::min(best2, d2);
         }
     }
     if (memo != nullptr) {
