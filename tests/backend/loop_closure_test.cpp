@@ -911,6 +911,30 @@ TEST(SurfelMapTest, PrunedAndRememberedSearchesGiveTheNearestPoint) {
                                  << " answers remembered";
 }
 
+// Two surfel points at the same distance: the search answers the first one stored, and the tie
+// leaves the memo no margin, so a query moved a hair towards the other one gets the other one.
+TEST(SurfelMapTest, ATieGoesToTheFirstPointAndIsNotRemembered) {
+    // A flat 4 x 4 patch in the middle of one 2 m voxel (its faces farther than any point),
+    // binary fractions so that distances tie exactly.
+    std::vector<Eigen::Vector3d> points;
+    for (int j = 0; j < 4; ++j) {
+        for (int i = 0; i < 4; ++i) points.emplace_back(0.625 + 0.25 * i, 0.625 + 0.25 * j, 1.0);
+    }
+    const SurfelMap map(points, /*voxel_m=*/2.0, /*sample_m=*/0.0625);
+    ASSERT_EQ(map.size(), 1u);
+    const Eigen::Vector3d midway(0.75, 0.625, 1.0);  // between points 0 and 1
+    SurfelMap::NearestMemo memo;
+    Eigen::Vector3d point, normal;
+    double distance_m = 0.0;
+    ASSERT_TRUE(map.Nearest(midway, &point, &normal, &distance_m, &memo));
+    EXPECT_EQ(point, points[0]);
+    EXPECT_EQ(distance_m, 0.125);
+    EXPECT_EQ(memo.margin, 0.0);
+    const Eigen::Vector3d nudged = midway + Eigen::Vector3d(1.0 / 1024.0, 0.0, 0.0);
+    ASSERT_TRUE(map.Nearest(nudged, &point, &normal, &distance_m, &memo));
+    EXPECT_EQ(point, points[1]);
+}
+
 // A submap is a tunnel along its keyframe's x: thousands of voxels that differ in x alone.
 // Its index must spread them (a hash that dropped x put each such column in one slot, and
 // every lookup probed along the tunnel: 42 % of a loop verification's time).
