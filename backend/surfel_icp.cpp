@@ -11,6 +11,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "core/nearest_two.hpp"
 #include "frontend/registration.hpp"
 
 namespace sonarmap::backend {
@@ -205,8 +206,8 @@ bool SurfelMap::Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen:
         below2(a) = std::pow(offset(a) * voxel_m_, 2);
         above2(a) = std::pow((1.0 - offset(a)) * voxel_m_, 2);
     }
-    double best2 = std::numeric_limits<double>::infinity();
-    double second2 = std::numeric_limits<double>::infinity();  // a lower bound on any other
+    NearestTwo<double> nearest{std::numeric_limits<double>::infinity(),
+                               std::numeric_limits<double>::infinity()};
     int best_surfel = -1, best_point = -1;
     // Own voxel, then the 6 face, 12 edge and 8 corner neighbours.
     for (const std::array<int, 3>& d : kRingOrder) {
@@ -214,24 +215,20 @@ bool SurfelMap::Nearest(const Eigen::Vector3d& p, Eigen::Vector3d* point, Eigen:
         for (int a = 0; a < 3; ++a) {
             bound2 += d[a] < 0 ? below2(a) : d[a] > 0 ? above2(a) : 0.0;
         }
-        if (bound2 >= best2) {
-            second2 = std::min(second2, bound2);
+        if (bound2 >= nearest.best2) {
+            nearest.Bound(bound2);
             continue;
         }
         const int found = Find(Key(v.x() + d[0], v.y() + d[1], v.z() + d[2]));
         if (found < 0) continue;
         const Surfel& s = surfels_[static_cast<size_t>(found)];
-        // Branch-free nearest and second nearest (a tie with the best becomes the second, the
-        // first of equal points stays best), as frontend::VoxelHashMap::Closest.
         for (size_t i = 0; i < s.points.size(); ++i) {
-            const double d2 = (s.points[i] - p).squaredNorm();
-            const bool nearer = d2 < best2;
-            second2 = std::min(second2, std::max(best2, d2));
+            const bool nearer = nearest.Offer((s.points[i] - p).squaredNorm());
             best_surfel = nearer ? found : best_surfel;
             best_point = nearer ? static_cast<int>(i) : best_point;
-            best2 = std::min(best2, d2);
         }
     }
+    const double best2 = nearest.best2, second2 = nearest.second2;
     if (memo != nullptr) {
         memo->surfel = best_surfel;
         memo->point = best_point;

@@ -220,6 +220,9 @@ int main(int argc, char** argv) {
     if (app.count("--degenerate-ratio") > 0 && !(args.degenerate_ratio >= 0.0)) {
         return Fail(InvalidArgument("--degenerate-ratio must not be negative"));
     }
+    if (!(args.anchor_sigma_m > 0.0) || !std::isfinite(args.anchor_sigma_m)) {
+        return Fail(InvalidArgument("--anchor-sigma must be a positive number of metres"));
+    }
     if (args.start == "truth" && !args.no_gravity) {
         // With gravity the query side is a window of keyframes placed from q's pose.
         return Fail(InvalidArgument("--start truth goes with --no-gravity"));
@@ -355,26 +358,25 @@ int main(int argc, char** argv) {
         odometry_config.prior.kind = frontend::PriorKind::kConstantVelocity;
         const double voxel_m = odometry_config.map.voxel_size_m;
         frontend::VoxelHashMap map(voxel_m, 1e6, odometry_config.map.max_points_per_voxel);
+        const auto dense = [&](int k) {  // keyframe k's points, all of them, its own frame
+            std::vector<Eigen::Vector3d> points;
+            for (const Eigen::Vector3f& p : keyframes[k].points_sonar) {
+                points.push_back(p.cast<double>());
+            }
+            return points;
+        };
         const Eigen::Isometry3d T_t_world = T_world_keyframe[args.target].inverse();
         for (int k = args.target - config.submap_window; k <= args.target + config.submap_window;
              ++k) {
             if (k < 0 || k >= n || k == args.target) continue;
-            std::vector<Eigen::Vector3d> points;
-            for (const Eigen::Vector3f& p : keyframes[k].points_sonar)
-                points.push_back(p.cast<double>());
-            points = frontend::VoxelDownsample(points, 0.5 * voxel_m);
+            std::vector<Eigen::Vector3d> points =
+                frontend::VoxelDownsample(dense(k), 0.5 * voxel_m);
             const Eigen::Isometry3d T_t_k = T_t_world * T_world_keyframe[k];
             for (Eigen::Vector3d& p : points) p = T_t_k * p;
             map.AddPoints(points);
         }
         const frontend::RegistrationConfig registration =
             frontend::RegistrationFor(odometry_config, true);
-        const auto dense = [&](int k) {
-            std::vector<Eigen::Vector3d> points;
-            for (const Eigen::Vector3f& p : keyframes[k].points_sonar)
-                points.push_back(p.cast<double>());
-            return points;
-        };
         const double sigma = args.anchor_sigma_m;
         const frontend::RegistrationResult q_in_submap = frontend::RegisterScan(
             dense(args.query), map, c.T_target_query, 3.0 * sigma, sigma / 3.0, registration);

@@ -55,16 +55,49 @@ def rotvec(R):
 
 
 def load_tum(path):
-    rows = np.loadtxt(path, comments="#", ndmin=2)
-    if rows.shape[1] != 8:
-        sys.exit(f"{path}: 8 columns a line expected (t tx ty tz qx qy qz qw)")
+    try:
+        rows = np.loadtxt(path, comments="#", ndmin=2)
+    except (OSError, ValueError) as e:
+        sys.exit(f"{path}: not a TUM file (t tx ty tz qx qy qz qw a line): {e}")
+    if rows.shape[0] < 2 or rows.shape[1] != 8:
+        sys.exit(f"{path}: at least 2 lines of 8 numbers (t tx ty tz qx qy qz qw) expected")
+    if not np.all(np.isfinite(rows)):
+        line = int(np.argmax(~np.all(np.isfinite(rows), axis=1)))
+        sys.exit(f"{path}: pose {line + 1} is not finite")
     if np.any(np.diff(rows[:, 0]) <= 0):
         sys.exit(f"{path}: stamps must increase")
     return rows
 
 
-def pose_at(table, stamp):
+def read_csv(path, columns):
+    """The rows of a CSV file with these columns, or a clear exit."""
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        sys.exit(f"{path}: cannot be read: {e}")
+    if not rows:
+        return rows
+    missing = [c for c in columns if c not in rows[0]]
+    if missing:
+        sys.exit(f"{path}: no column {', '.join(missing)}")
+    return rows
+
+
+def number(path, line, row, column):
+    try:
+        value = float(row[column])
+    except (TypeError, ValueError):
+        sys.exit(f"{path}: line {line}: {column} '{row[column]}' is not a number")
+    if not math.isfinite(value):
+        sys.exit(f"{path}: line {line}: {column} is not finite")
+    return value
+
+
+def pose_at(table, stamp, path):
     """T_world_sonar at `stamp`, interpolated (normalised linear quaternion blend)."""
+    if not table[0, 0] <= stamp <= table[-1, 0]:
+        sys.exit(f"{path}: no pose at {stamp:.6f} s (it spans {table[0, 0]:.6f}-{table[-1, 0]:.6f} s)")
     i = int(np.searchsorted(table[:, 0], stamp))
     i = min(max(i, 1), len(table) - 1)
     a, b = table[i - 1], table[i]
@@ -107,23 +140,34 @@ def main():
     for path in ("loops.csv", "keyframes.csv", "odometry.tum"):
         if not os.path.isfile(os.path.join(args.out_dir, path)):
             sys.exit(f"{args.out_dir}: no {path} (a `sonarmap map` output folder expected)")
-    truth_table = load_tum(os.path.join(args.dataset, "groundtruth.tum"))
-    odometry = load_tum(os.path.join(args.out_dir, "odometry.tum"))
-    with open(os.path.join(args.out_dir, "keyframes.csv"), newline="") as f:
-        stamps = [float(row["timestamp_s"]) for row in csv.DictReader(f)]
-    estimate = [pose_at(odometry, s) for s in stamps]
-    truth = [pose_at(truth_table, s) for s in stamps]
+    truth_path = os.path.join(args.dataset, "groundtruth.tum")
+    odometry_path = os.path.join(args.out_dir, "odometry.tum")
+    keyframes_path = os.path.join(args.out_dir, "keyframes.csv")
+    loops_path = os.path.join(args.out_dir, "loops.csv")
+    if args.window < 1:
+        sys.exit("--window must be at least 1")
+    truth_table = load_tum(truth_path)
+    odometry = load_tum(odometry_path)
+    stamps = [number(keyframes_path, n, row, "timestamp_s")
+              for n, row in enumerate(read_csv(keyframes_path, ["timestamp_s"]), start=2)]
+    estimate = [pose_at(odometry, s, odometry_path) for s in stamps]
+    truth = [pose_at(truth_table, s, truth_path) for s in stamps]
 
     roll, t_off, q_off = [], [], []
-    with open(os.path.join(args.out_dir, "loops.csv"), newline="") as f:
-        loops = [row for row in csv.DictReader(f) if row["accepted"] == "1"]
-    for n, row in enumerate(loops, start=2):
-        q, t = int(row["query"]), int(row["target"])
+    pose_columns = ("tx", "ty", "tz", "qx", "qy", "qz", "qw")
+    rows = read_csv(loops_path, ("query", "target", "accepted") + pose_columns)
+    for n, row in enumerate(rows, start=2):
+        if row["accepted"] != "1":
+            continue
+        q, t = (int(number(loops_path, n, row, c)) for c in ("query", "target"))
         if not (0 <= q < len(stamps) and 0 <= t < len(stamps)):
-            sys.exit(f"{args.out_dir}/loops.csv: accepted row {n} names a keyframe not in keyframes.csv")
+            sys.exit(f"{loops_path}: line {n} names a keyframe not in keyframes.csv")
+        v = [number(loops_path, n, row, c) for c in pose_columns]
+        if not 0.5 < np.linalg.norm(v[3:]) < 2.0:
+            sys.exit(f"{loops_path}: line {n}: the quaternion is not a rotation")
         T = np.eye(4)
-        T[:3, :3] = quat_to_matrix(np.array([float(row[k]) for k in ("qx", "qy", "qz", "qw")]))
-        T[:3, 3] = [float(row[k]) for k in ("tx", "ty", "tz")]
+        T[:3, :3] = quat_to_matrix(np.array(v[3:]))
+        T[:3, 3] = v[:3]
         error = relative(relative(truth[t], truth[q]), T)
         e_rot = np.degrees(rotvec(error[:3, :3]))
         e_m = float(np.linalg.norm(error[:3, 3]))

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "core/nearest_two.hpp"
+
 namespace sonarmap::frontend {
 
 VoxelHashMap::VoxelHashMap(double voxel_size_m, double max_distance_m, int max_points_per_voxel,
@@ -163,32 +165,30 @@ std::ptrdiff_t VoxelHashMap::Closest(const Eigen::Vector3d& p_world, float* dist
     // Their first hash slots, fetched ahead: the table is larger than the caches, and the search
     // below visits them one after the other (~4 % of the sonar-only odometry's time).
     const size_t mask = table_.size() - 1;
-    for (int k = 0; k < 8; ++k) __builtin_prefetch(&table_[VoxelHash{}(neighbour(k)) & mask]);
-    float best2 = std::numeric_limits<float>::max();
-    float second2 = std::numeric_limits<float>::max();  // a lower bound on any other point
+    size_t hashes[8];
+    for (int k = 0; k < 8; ++k) {
+        hashes[k] = VoxelHash{}(neighbour(k));
+        __builtin_prefetch(&table_[hashes[k] & mask]);
+    }
+    NearestTwo<float> nearest{std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
     std::ptrdiff_t best = -1;
     for (int k = 0; k < 8; ++k) {
         const float bound2 = ((k & 1) ? face2.x() : 0.0f) + ((k & 2) ? face2.y() : 0.0f) +
                              ((k & 4) ? face2.z() : 0.0f);
-        if (bound2 >= best2) {
-            second2 = std::min(second2, bound2);
+        if (bound2 >= nearest.best2) {
+            nearest.Bound(bound2);
             continue;
         }
-        const Voxel v = neighbour(k);
-        const int block = Find(Key(v), VoxelHash{}(v));
+        const int block = Find(Key(neighbour(k)), hashes[k]);
         if (block < 0) continue;
         const size_t first = static_cast<size_t>(block) * max_points_;
         const int count = counts_[static_cast<size_t>(block)];
-        // Branch-free running minimum and second minimum (the same answer as comparing in
-        // turn: a tie with the best becomes the second, the first of equal points stays best).
         for (int i = 0; i < count; ++i) {
-            const float d2 = (points_[first + i] - p).squaredNorm();
-            const bool nearer = d2 < best2;
-            second2 = std::min(second2, std::max(best2, d2));
+            const bool nearer = nearest.Offer((points_[first + i] - p).squaredNorm());
             best = nearer ? static_cast<std::ptrdiff_t>(first + i) : best;
-            best2 = std::min(best2, d2);
         }
     }
+    const float best2 = nearest.best2, second2 = nearest.second2;
     *distance2 = best2;
     if (memo != nullptr) {
         memo->index = best;
