@@ -1,5 +1,8 @@
 #include "frontend/preprocess.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -77,65 +80,86 @@ std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sen
     return Preprocess(scan, sensor, {}, config);
 }
 
+namespace {
+
 // Neighbourhood test: pixel (px, py) with range r survives when at least min_neighbours of its
-// 8 neighbours q hold a return with |r_q - r| <= tol_m + tol_ratio * r.
+// 8 neighbours q hold a return with |r_q - r| <= tol_m + tol_ratio * r. Row py's survivors, in
+// pixel order, appended to `points`.
+void PreprocessRow(const RangeImage& image, int py, const SensorModel& sensor,
+                   const std::vector<Eigen::Vector3d>& directions, const PreprocessConfig& config,
+                   std::vector<Eigen::Vector3d>* points) {
+    // p = r d(px, py) (SensorModel::PixelToPoint), d from the table when it fits the image.
+    const bool tabulated = directions.size() == static_cast<size_t>(image.width) * image.height;
+    for (int px = 0; px < image.width; ++px) {
+        const double r = image.at(px, py);
+        if (!InRange(r, config)) continue;
+        const double tolerance_m =
+            config.neighbour_tolerance_m + config.neighbour_tolerance_ratio * r;
+        int neighbours = 0;
+        for (int dy = -1; dy <= 1 && neighbours < config.min_neighbours; ++dy) {
+            const int qy = py + dy;
+            if (qy < 0 || qy >= image.height) continue;
+            for (int dx = -1; dx <= 1; ++dx) {
+                const int qx = px + dx;
+                if ((dx == 0 && dy == 0) || qx < 0 || qx >= image.width) continue;
+                const double rq = image.at(qx, qy);
+                if (rq > 0.0 && std::abs(rq - r) <= tolerance_m) ++neighbours;
+            }
+        }
+        if (neighbours < config.min_neighbours) continue;
+        double rows_off = 0.0;
+        if (config.column_fit_rows > 0) {
+            ColumnFit fit;
+            if (FitColumn(image, px, py, r, config, &fit)) {
+                if (OffAxis(fit, r, config)) continue;
+                if (config.column_fit_reangle_rows > 0.0) rows_off = ReangleRows(fit, r, config);
+            }
+        }
+        if (rows_off == 0.0) {
+            points->push_back(tabulated ? r * directions[static_cast<size_t>(py) * image.width + px]
+                                        : sensor.PixelToPoint(px, py, r));
+            continue;
+        }
+        // Re-angled between two rows of the table: their directions are 0.6 deg apart, so the
+        // normalised blend is the direction at py + rows_off to ~1e-7 rad.
+        const double y = py + rows_off;
+        const int y0 = static_cast<int>(std::floor(y));
+        if (!tabulated || y0 < 0 || y0 + 1 >= image.height) {
+            points->push_back(sensor.PixelToPoint(px, y, r));
+            continue;
+        }
+        const double f = y - y0;
+        const size_t at = static_cast<size_t>(y0) * image.width + px;
+        points->push_back(
+            r * ((1.0 - f) * directions[at] + f * directions[at + image.width]).normalized());
+    }
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector3d> Preprocess(const Scan& scan, const SensorModel& sensor,
                                         const std::vector<Eigen::Vector3d>& directions,
                                         const PreprocessConfig& config) {
     std::vector<Eigen::Vector3d> points;
     if (!scan.range.empty()) {
+        // Rows in parallel (each reads the image, writes its own list), joined in row order:
+        // the same points in the same order as one pass. This runs on the odometry's thread
+        // before each registration; one pass was ~10 % of a sonar-only run's time on it.
         const RangeImage& image = scan.range;
-        points.reserve(image.range_m.size() / 2);
-        // p = r d(px, py) (SensorModel::PixelToPoint), d from the table when it fits the image.
-        const bool tabulated = directions.size() == static_cast<size_t>(image.width) * image.height;
-        for (int py = 0; py < image.height; ++py) {
-            for (int px = 0; px < image.width; ++px) {
-                const double r = image.at(px, py);
-                if (!InRange(r, config)) continue;
-                const double tolerance_m =
-                    config.neighbour_tolerance_m + config.neighbour_tolerance_ratio * r;
-                int neighbours = 0;
-                for (int dy = -1; dy <= 1 && neighbours < config.min_neighbours; ++dy) {
-                    const int qy = py + dy;
-                    if (qy < 0 || qy >= image.height) continue;
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int qx = px + dx;
-                        if ((dx == 0 && dy == 0) || qx < 0 || qx >= image.width) continue;
-                        const double rq = image.at(qx, qy);
-                        if (rq > 0.0 && std::abs(rq - r) <= tolerance_m) ++neighbours;
-                    }
-                }
-                if (neighbours < config.min_neighbours) continue;
-                double rows_off = 0.0;
-                if (config.column_fit_rows > 0) {
-                    ColumnFit fit;
-                    if (FitColumn(image, px, py, r, config, &fit)) {
-                        if (OffAxis(fit, r, config)) continue;
-                        if (config.column_fit_reangle_rows > 0.0) {
-                            rows_off = ReangleRows(fit, r, config);
-                        }
-                    }
-                }
-                if (rows_off == 0.0) {
-                    points.push_back(
-                        tabulated ? r * directions[static_cast<size_t>(py) * image.width + px]
-                                  : sensor.PixelToPoint(px, py, r));
-                    continue;
-                }
-                // Re-angled between two rows of the table: their directions are 0.6 deg apart,
-                // so the normalised blend is the direction at py + rows_off to ~1e-7 rad.
-                const double y = py + rows_off;
-                const int y0 = static_cast<int>(std::floor(y));
-                if (!tabulated || y0 < 0 || y0 + 1 >= image.height) {
-                    points.push_back(sensor.PixelToPoint(px, y, r));
-                    continue;
-                }
-                const double f = y - y0;
-                const size_t at = static_cast<size_t>(y0) * image.width + px;
-                points.push_back(
-                    r *
-                    ((1.0 - f) * directions[at] + f * directions[at + image.width]).normalized());
-            }
+        std::vector<std::vector<Eigen::Vector3d>> rows(static_cast<size_t>(image.height));
+        tbb::parallel_for(tbb::blocked_range<int>(0, image.height, 4),
+                          [&](const tbb::blocked_range<int>& range) {
+                              for (int py = range.begin(); py != range.end(); ++py) {
+                                  std::vector<Eigen::Vector3d>& row = rows[static_cast<size_t>(py)];
+                                  row.reserve(static_cast<size_t>(image.width));
+                                  PreprocessRow(image, py, sensor, directions, config, &row);
+                              }
+                          });
+        size_t total = 0;
+        for (const std::vector<Eigen::Vector3d>& row : rows) total += row.size();
+        points.reserve(total);
+        for (const std::vector<Eigen::Vector3d>& row : rows) {
+            points.insert(points.end(), row.begin(), row.end());
         }
         return points;
     }

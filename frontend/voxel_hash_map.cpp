@@ -89,11 +89,29 @@ void VoxelHashMap::UpdateNormal(size_t block) {
     normals_[block] = eigen.eigenvectors().col(0).normalized().cast<float>();
 }
 
+void VoxelHashMap::EraseSlot(size_t slot) {
+    const size_t mask = table_.size() - 1;
+    size_t hole = slot;
+    table_[hole] = Slot{};
+    for (size_t next = (hole + 1) & mask; table_[next].key != kEmpty; next = (next + 1) & mask) {
+        // The entry at `next` may fill the hole only if its home slot is not in (hole, next]:
+        // otherwise its probe would no longer pass through where it sits.
+        const size_t home = hashes_[static_cast<size_t>(table_[next].block)] & mask;
+        const bool home_after_hole =
+            hole <= next ? (hole < home && home <= next) : (hole < home || home <= next);
+        if (home_after_hole) continue;
+        table_[hole] = table_[next];
+        table_[next] = Slot{};
+        hole = next;
+    }
+}
+
 // Removes the blocks whose first point is farther than max_distance_m, each replaced by the last
-// block (the order of blocks carries no meaning: a voxel is one block), then rebuilds the table
-// (only when something was removed). Moving only the removed blocks' replacements, not every
-// block behind the first removed one, keeps this cheap: the oldest blocks, at the front, are
-// the ones that fall behind.
+// block (the order of blocks carries no meaning: a voxel is one block). Moving only the removed
+// blocks' replacements, not every block behind the first removed one, keeps this cheap: the
+// oldest blocks, at the front, are the ones that fall behind. The table loses each removed key
+// and has the replacement's slot re-pointed, instead of being rebuilt: the sonar leaves voxels
+// behind at nearly every scan, and the rebuild of a whole table was ~5 % of the odometry's time.
 void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
     const float max_distance2 = static_cast<float>(max_distance_m_ * max_distance_m_);
     const Eigen::Vector3f origin = origin_world.cast<float>();
@@ -105,8 +123,10 @@ void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
             ++b;
             continue;
         }
+        EraseSlot(SlotOf(keys_[b], hashes_[b]));
         --n;  // block b goes; the last block takes its place and is checked next
         if (b == n) break;
+        table_[SlotOf(keys_[n], hashes_[n])].block = static_cast<int>(b);
         keys_[b] = keys_[n];
         hashes_[b] = hashes_[n];
         counts_[b] = counts_[n];
@@ -123,7 +143,6 @@ void VoxelHashMap::RemoveFarAway(const Eigen::Vector3d& origin_world) {
     moments_.resize(n);
     normals_.resize(n);
     points_.resize(n * m);
-    Rehash(table_.size());
 }
 
 // Searches the 2 x 2 x 2 voxels nearest to p (its own and, along each axis, the neighbour on

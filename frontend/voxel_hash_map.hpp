@@ -113,6 +113,16 @@ class VoxelHashMap {
             if (table_[slot].key == kEmpty) return -1;
         }
     }
+    // The slot holding `key`, which must be in the table.
+    size_t SlotOf(std::uint64_t key, size_t hash) const {
+        const size_t mask = table_.size() - 1;
+        size_t slot = hash & mask;
+        while (table_[slot].key != key) slot = (slot + 1) & mask;
+        return slot;
+    }
+    // Frees `slot`, moving back the entries after it whose probe passed it (linear probing's
+    // deletion), so that every other key is still found from its hash.
+    void EraseSlot(size_t slot);
     void Rehash(size_t table_size);
 
     double voxel_m_;

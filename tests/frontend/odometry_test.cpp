@@ -545,6 +545,31 @@ TEST(PreprocessTest, TabulatedDirectionsGiveTheSamePointsBitForBit) {
     EXPECT_EQ(Preprocess(scan, sensor, wrong, config), plain);
 }
 
+// The rows are preprocessed in parallel and joined: the points still come in pixel order, row
+// by row, each where SensorModel::PixelToPoint puts its pixel. A smooth wall, so every return
+// passes the neighbourhood test; the footprint test off.
+TEST(PreprocessTest, PointsComeInPixelOrder) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    Scan scan;
+    scan.range = RangeImage(sensor.width, sensor.height);
+    std::vector<Eigen::Vector3d> expected;
+    for (int py = 0; py < sensor.height; ++py) {
+        for (int px = 0; px < sensor.width; ++px) {
+            const bool silent = (px * 7 + py * 3) % 29 == 0;  // scattered no-returns
+            const float r = silent ? 0.0f : static_cast<float>(5.0 + 0.01 * px + 0.02 * py);
+            scan.range.at(px, py) = r;
+            if (!silent) expected.push_back(sensor.PixelToPoint(px, py, r));
+        }
+    }
+    PreprocessConfig config;
+    config.column_fit_rows = 0;
+    const std::vector<Eigen::Vector3d> points = Preprocess(scan, sensor, config);
+    ASSERT_EQ(points.size(), expected.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+        ASSERT_NEAR((points[i] - expected[i]).norm(), 0.0, 1e-12) << "point " << i;
+    }
+}
+
 // A slanted plane m . p = 4 m (m = (1, 0, 0.9): 3-11 m away, ~0.08 m of range a row), above a
 // depth step to a surface 3 m farther in the top 10 rows. Every 5th pixel of every 5th row from
 // 15 to 55 (`off_axis`) reports the plane's range 1.5 rows towards its nearer side instead of

@@ -304,9 +304,6 @@ TEST(VoxelHashMapTest, RememberedNearestPointIsTheFreshSearchsAnswer) {
     EXPECT_GT(reused, compared / 4) << reused << " of " << compared << " answers remembered";
 }
 
-// Far voxels go, each replaced by the last block: afterwards the map holds exactly the voxels
-// whose first point is within max_distance_m of the origin (with their points), and every one of
-// them is still found through the rebuilt table.
 // Eq. (3c) re-levels the odometry's map: every point moves with the correction, and the
 // nearest-point searches (with normals) answer in the moved frame.
 TEST(VoxelHashMapTest, TransformMovesEveryPointAndItsNormal) {
@@ -336,6 +333,9 @@ TEST(VoxelHashMapTest, TransformMovesEveryPointAndItsNormal) {
     EXPECT_GT(planar, 100);  // 161 of 572: voxels with too few points have no normal
 }
 
+// Far voxels go, each replaced by the last block: afterwards the map holds exactly the voxels
+// whose first point is within max_distance_m of the origin (with their points), and every one of
+// them is still found through the table.
 TEST(VoxelHashMapTest, RemoveFarAwayKeepsExactlyTheNearVoxels) {
     const double voxel_m = 0.15, max_distance_m = 1.2;
     VoxelHashMap map(voxel_m, max_distance_m, 4);
@@ -380,6 +380,58 @@ TEST(VoxelHashMapTest, RemoveFarAwayKeepsExactlyTheNearVoxels) {
         double distance_m = 0.0;
         EXPECT_FALSE(map.ClosestNeighbour(members.front().cast<double>(), &closest, &distance_m));
     }
+}
+
+// A walk that adds points around the sonar and drops the far voxels at every step, as the
+// odometry does: the table loses each removed voxel in place (no rebuild), so after every step
+// each kept voxel must still be found through it and every dropped one must not. Dense enough
+// (0.05 m voxels, ~30 % of the table in use) that probe chains cross the removed slots.
+TEST(VoxelHashMapTest, RemovingVoxelsAtEveryStepKeepsTheTableConsistent) {
+    const double voxel_m = 0.05, max_distance_m = 1.0;
+    VoxelHashMap map(voxel_m, max_distance_m, 1);
+    std::mt19937 random(13);
+    std::uniform_real_distribution<double> coordinate(-1.2, 1.2);
+    std::map<std::tuple<int, int, int>, Eigen::Vector3f> model;  // voxel -> its one point
+    size_t removed_total = 0;
+    for (int step = 0; step < 40; ++step) {
+        const Eigen::Vector3d origin(0.05 * step, 0.02 * step, 0.0);
+        std::vector<Eigen::Vector3d> points(1500);
+        for (Eigen::Vector3d& p : points) {
+            p = origin +
+                Eigen::Vector3d(coordinate(random), coordinate(random), coordinate(random));
+            const Voxel v = ToVoxel(p, voxel_m);
+            model.emplace(std::make_tuple(v.x(), v.y(), v.z()), p.cast<float>());
+        }
+        map.AddPoints(points);
+        map.RemoveFarAway(origin);
+        std::vector<Eigen::Vector3f> dropped;
+        for (auto it = model.begin(); it != model.end();) {
+            if ((it->second - origin.cast<float>()).norm() <= max_distance_m) {
+                ++it;
+                continue;
+            }
+            dropped.push_back(it->second);
+            it = model.erase(it);
+        }
+        removed_total += dropped.size();
+        ASSERT_EQ(map.Points().size(), model.size()) << "step " << step;
+        for (const auto& [key, point] : model) {
+            Eigen::Vector3d closest;
+            double distance_m = 1.0;
+            ASSERT_TRUE(map.ClosestNeighbour(point.cast<double>(), &closest, &distance_m))
+                << "step " << step;
+            ASSERT_EQ(distance_m, 0.0) << "step " << step;
+        }
+        for (const Eigen::Vector3f& point : dropped) {
+            // Its own voxel is gone; a neighbour's point may still be within reach, never at 0.
+            Eigen::Vector3d closest;
+            double distance_m = 1.0;
+            if (map.ClosestNeighbour(point.cast<double>(), &closest, &distance_m)) {
+                ASSERT_GT(distance_m, 0.0) << "step " << step;
+            }
+        }
+    }
+    EXPECT_GT(removed_total, 20000u);
 }
 
 // The first point of every voxel of voxel_m / 2, in input order, negative coordinates included.
