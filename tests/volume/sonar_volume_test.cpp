@@ -322,6 +322,47 @@ TEST(SonarVolume, StoredScansAreFusedByRebuildAsIntegrated) {
     EXPECT_NE(refused.message().find("without keeping scans"), std::string::npos);
 }
 
+// Rebuild() validates and prepares each scan beside the fusion of the one before it, except
+// after a scan that refreshes the validation map: it must give exactly the map and the ghost
+// count that fusing the scans one by one gives. A ghost in the scan right after a refresh is
+// caught only if that scan is validated against the refreshed map.
+TEST(SonarVolume, RebuildGivesTheMapAndGhostsOfFusingScanByScan) {
+    const SensorModel sensor = SensorModel::Sonar3D15Navigation();
+    const Raycaster truth = MakeRaycaster(testing::WallMesh(5.0, 8.0));
+    VolumeConfig config;
+    config.keep_scans_for_submaps = true;
+    config.validation_interval_scans = 2;  // refreshed after scans 1, 3, 5, 7, 9
+    SonarVolume fused = MakeVolume(config);
+    SonarVolume stored = MakeVolume(config);
+    int planted = 0;
+    for (int i = 0; i < 10; ++i) {
+        const Eigen::Isometry3d T = LookAt({0.0, 0.1 * i, 0.05 * i}, {5, 0, 0});
+        Scan scan = RenderScan(truth, sensor, T, i);
+        // Ranges as a recording holds them, on the sensor's range step: the stored scans
+        // Rebuild fuses keep that step (sonar_volume.hpp).
+        for (float& r : scan.range.range_m) {
+            r = static_cast<float>(std::round(r / sensor.range_scale_m) * sensor.range_scale_m);
+        }
+        if (i == 6 || i == 7 || i == 8) {  // right after a refresh, and between
+            for (int py = 24; py < 40; ++py) {
+                for (int px = 110; px < 146; ++px, ++planted) scan.range.at(px, py) = 9.0f;
+            }
+        }
+        ASSERT_TRUE(fused.Integrate(scan, T, i / 3).ok());
+        ASSERT_TRUE(stored.Store(scan, T, i / 3).ok());
+    }
+    ASSERT_TRUE(stored.Rebuild().ok());
+    EXPECT_EQ(fused.Stats().suppressed_multipath, static_cast<size_t>(planted));
+    EXPECT_EQ(stored.Stats().suppressed_multipath, fused.Stats().suppressed_multipath);
+    EXPECT_EQ(stored.Stats().scans, fused.Stats().scans);
+    const TriangleMesh expected = fused.ExtractMesh(), mesh = stored.ExtractMesh();
+    ASSERT_GT(mesh.vertices.size(), 1000u);
+    ASSERT_EQ(mesh.vertices.size(), expected.vertices.size());
+    for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+        ASSERT_EQ(mesh.vertices[i], expected.vertices[i]) << "vertex " << i;
+    }
+}
+
 TEST(SonarVolume, VdbRoundTripKeepsGridsAndMetadata) {
     const SensorModel sensor = SensorModel::Sonar3D15Navigation();
     const Raycaster truth = MakeRaycaster(testing::WallMesh(5.0, 6.0));
