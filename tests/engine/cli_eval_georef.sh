@@ -91,6 +91,14 @@ expect_bad_input "^sonarmap bench check: .*required" bench check
 "$sonarmap" map --help >"$work/help.txt" || fail "map --help: exit $?"
 grep -q "^Usage: .* map \[OPTIONS\] dataset" "$work/help.txt" || fail "map --help: no usage line"
 [ ! -e "$work/bad" ] || fail "a rejected command wrote $work/bad"
+# Nor the missing parents it made for its output folder; a folder that was there stays.
+mkdir -p "$work/there"
+for command in map odometry; do
+    expect_bad_input "groundtruth.tum:6: timestamp" "$command" "$work/corrupt" \
+        --out "$work/there/deep/er/bad/" --quiet
+    [ ! -e "$work/there/deep" ] || fail "$command left $work/there/deep behind"
+    [ -d "$work/there" ] || fail "$command removed $work/there, which it did not make"
+done
 
 # Hostile eval inputs: a cut TUM line, stamps that miss the truth, a missing dataset.
 bad="$work/badrun"
