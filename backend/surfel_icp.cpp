@@ -105,17 +105,29 @@ void SurfelMap::Build(const std::vector<Eigen::Vector3d>& points,
                       const std::vector<Eigen::Vector3d>* viewpoints, double sample_m,
                       int min_points) {
     // Thin to one point a sample cell (the first), then group by voxel; `towards` sums the
-    // directions to the sensors that saw a voxel's points.
+    // directions to the sensors that saw a voxel's points. The sample cells seen so far are an
+    // open-addressing set (Key() leaves the top bit clear, so ~0 marks a free slot): a submap
+    // holds ~10^5 points, and a node-based set allocated one node each (cave300_s2 sonar-only:
+    // verification 10.0 -> 9.3 s, the same loops).
     struct Members {
         std::vector<Eigen::Vector3d> points;
         Eigen::Vector3d towards = Eigen::Vector3d::Zero();
     };
+    constexpr std::uint64_t kFree = ~std::uint64_t{0};
+    size_t sample_slots = 16;
+    while (sample_slots < 2 * points.size()) sample_slots *= 2;
+    std::vector<std::uint64_t> sampled(sample_slots, kFree);
     std::unordered_map<std::uint64_t, Members> voxels;
-    std::unordered_map<std::uint64_t, bool> sampled;
     for (size_t i = 0; i < points.size(); ++i) {
         const Eigen::Vector3d& p = points[i];
         const Eigen::Vector3i cell = VoxelOf(p, sample_m);
-        if (!sampled.emplace(Key(cell.x(), cell.y(), cell.z()), true).second) continue;
+        const std::uint64_t cell_key = Key(cell.x(), cell.y(), cell.z());
+        size_t slot = Hash(cell_key) & (sample_slots - 1);
+        while (sampled[slot] != kFree && sampled[slot] != cell_key) {
+            slot = (slot + 1) & (sample_slots - 1);
+        }
+        if (sampled[slot] == cell_key) continue;
+        sampled[slot] = cell_key;
         const Eigen::Vector3i v = VoxelOf(p, voxel_m_);
         Members& m = voxels[Key(v.x(), v.y(), v.z())];
         m.points.push_back(p);
