@@ -107,8 +107,8 @@ void SurfelMap::Build(const std::vector<Eigen::Vector3d>& points,
     // Thin to one point a sample cell (the first), then group by voxel; `towards` sums the
     // directions to the sensors that saw a voxel's points. The sample cells seen so far are an
     // open-addressing set (Key() leaves the top bit clear, so ~0 marks a free slot): a submap
-    // holds ~10^5 points, and a node-based set allocated one node each (cave300_s2 sonar-only:
-    // verification 10.0 -> 9.3 s, the same loops).
+    // holds ~10^5 points, and a node-based set allocated one node each (the same loops;
+    // cave300_s2's verification 1-7 % faster, docs/benchmarks.md "Session 40").
     struct Members {
         std::vector<Eigen::Vector3d> points;
         Eigen::Vector3d towards = Eigen::Vector3d::Zero();
