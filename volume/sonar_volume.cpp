@@ -1,6 +1,5 @@
 #include "volume/sonar_volume.hpp"
 
-#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
 #include <chrono>
@@ -8,7 +7,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <unordered_set>
-#include <utility>
 
 #include "core/trajectory.hpp"
 #include "volume/beam_cone.hpp"
@@ -75,7 +73,6 @@ struct SonarVolume::Impl {
     GridsPtr grids;
     RaycastValidator validator;
     PreparedScan prepared;                   // the last scan; kept so its buffers are reused
-    PreparedScan prepared_next;              // Rebuild's next scan, prepared beside the fusion
     std::unique_ptr<tbb::task_arena> arena;  // only when config.num_threads > 0
     std::map<int, Submap> submaps;
     size_t scans = 0;
@@ -119,75 +116,48 @@ struct SonarVolume::Impl {
         }
     }
 
-    // A scan's first half: its echoes counted and validated against the validation map and the
-    // shape prior, then prepared for integration into `out`. Reads neither the grids nor
-    // anything FusePrepared writes, unless FusePrepared refreshes the validation map
-    // (RefreshDue), so Rebuild runs it for the next scan while the current one is fused.
-    void PrepareRanges(std::vector<float> range_m, const Eigen::Isometry3d& T_world_sonar,
-                       PreparedScan* out, ScanStats* stats) {
-        for (float r : range_m) (r > 0.0f ? stats->echoes : stats->no_returns)++;
-        if (config.raycast_validation) {
-            stats->suppressed_multipath =
-                validator.Validate(sensor, cone, T_world_sonar, config.noise_band_m, &range_m);
-            if (config.validation_cylinders) {
-                stats->suppressed_multipath += RejectEchoesInside(sensor, T_world_sonar, cylinders,
-                                                                  config.noise_band_m, &range_m);
-            }
-        }
-        if (config.validation_cylinders) Visit(T_world_sonar.translation());
-        PrepareScan(std::move(range_m), sensor, T_world_sonar, config, cone, out);
-    }
-
-    // Whether fusing the next scan refreshes the validation map (and the shape prior).
-    bool RefreshDue() const {
-        return config.raycast_validation &&
-               scans_since_validation_map + 1 >= config.validation_interval_scans;
-    }
-
-    // The second half: the prepared scan fused into the grids, and the validation map (and
-    // shape prior) re-made around it when due.
-    void FusePrepared(const PreparedScan& scan, const Eigen::Isometry3d& T_world_sonar,
-                      ScanStats* stats) {
-        const BlockCounts counts = IntegrateScan(scan, sensor, config, cone, grids.get());
-        stats->fine_blocks = counts.fine_blocks;
-        stats->coarse_blocks = counts.coarse_blocks;
-        stats->voxels_updated = counts.voxels_updated;
-        if (config.raycast_validation &&
-            ++scans_since_validation_map >= config.validation_interval_scans) {
-            scans_since_validation_map = 0;
-            MeshOptions options;
-            options.min_weight = config.validation_min_weight;
-            options.min_log_odds = config.validation_min_log_odds;
-            options.region = FrustumBox(sensor, T_world_sonar, config.validation_margin_m);
-            TriangleMesh map = ExtractMeshFromGrids(*grids, options);
-            if (config.validation_cylinders) {
-                cylinders =
-                    MergeCylinders(std::move(cylinders),
-                                   FitCylinders(map, ViewpointsNear(T_world_sonar.translation()),
-                                                sensor.range_max_m, CylinderConfig(config)),
-                                   config.cylinder_tolerance_m);
-            }
-            validator.SetMap(map);
-        }
-    }
-
-    // A scan fused: counted, and the free space folded into tiles now and then (far from the
-    // sonar it settles at the clamp).
-    void Fused(const ScanStats& stats) {
-        ++scans;
-        if (scans % kPruneIntervalScans == 0) PruneUniformOccupancy(grids.get());
-        suppressed += static_cast<size_t>(stats.suppressed_multipath);
-    }
-
     // The echoes of `range_m` at T_world_sonar: validated, prepared, integrated.
     ScanStats IntegrateRanges(std::vector<float> range_m, const Eigen::Isometry3d& T_world_sonar) {
         const auto start = std::chrono::steady_clock::now();
         ScanStats stats;
+        for (float r : range_m) (r > 0.0f ? stats.echoes : stats.no_returns)++;
         Run([&] {
-            PrepareRanges(std::move(range_m), T_world_sonar, &prepared, &stats);
-            FusePrepared(prepared, T_world_sonar, &stats);
-            Fused(stats);
+            if (config.raycast_validation) {
+                stats.suppressed_multipath =
+                    validator.Validate(sensor, cone, T_world_sonar, config.noise_band_m, &range_m);
+                if (config.validation_cylinders) {
+                    stats.suppressed_multipath += RejectEchoesInside(
+                        sensor, T_world_sonar, cylinders, config.noise_band_m, &range_m);
+                }
+            }
+            if (config.validation_cylinders) Visit(T_world_sonar.translation());
+            PrepareScan(std::move(range_m), sensor, T_world_sonar, config, cone, &prepared);
+            const BlockCounts counts = IntegrateScan(prepared, sensor, config, cone, grids.get());
+            stats.fine_blocks = counts.fine_blocks;
+            stats.coarse_blocks = counts.coarse_blocks;
+            stats.voxels_updated = counts.voxels_updated;
+            if (config.raycast_validation &&
+                ++scans_since_validation_map >= config.validation_interval_scans) {
+                scans_since_validation_map = 0;
+                MeshOptions options;
+                options.min_weight = config.validation_min_weight;
+                options.min_log_odds = config.validation_min_log_odds;
+                options.region = FrustumBox(sensor, T_world_sonar, config.validation_margin_m);
+                TriangleMesh map = ExtractMeshFromGrids(*grids, options);
+                if (config.validation_cylinders) {
+                    cylinders = MergeCylinders(
+                        std::move(cylinders),
+                        FitCylinders(map, ViewpointsNear(T_world_sonar.translation()),
+                                     sensor.range_max_m, CylinderConfig(config)),
+                        config.cylinder_tolerance_m);
+                }
+                validator.SetMap(map);
+            }
         });
+        ++scans;
+        // Free space far from the sonar settles at the clamp: fold such leaves into tiles.
+        if (scans % kPruneIntervalScans == 0) Run([&] { PruneUniformOccupancy(grids.get()); });
+        suppressed += static_cast<size_t>(stats.suppressed_multipath);
         stats.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return stats;
@@ -359,49 +329,16 @@ Status SonarVolume::Rebuild() {
     m.validator.Clear();
     m.scans = 0, m.suppressed = 0, m.scans_since_validation_map = 0;
     m.cylinders.clear(), m.visited.clear(), m.visited_cells.clear();  // the poses have moved
-    // Every stored scan in order, fused as Integrate() would, but each scan's validation and
-    // preparation runs beside the fusion of the one before it: that half reads neither the grids
-    // nor what fusion writes, except when the fusion refreshes the validation map, and then the
-    // two run one after the other. The same map, bit for bit, sooner: either half alone leaves
-    // a core idle at times.
-    std::vector<std::pair<const StoredScan*, Eigen::Isometry3d>> order;
     for (const auto& [id, submap] : m.submaps) {
         for (const StoredScan& stored : submap.scans) {
-            order.emplace_back(&stored, submap.T_world_submap * stored.T_submap_sonar);
+            std::vector<float> range(stored.range.size());
+            for (size_t i = 0; i < range.size(); ++i) {
+                range[i] = static_cast<float>(stored.range[i] * m.sensor.range_scale_m);
+            }
+            (void)m.IntegrateRanges(std::move(range),
+                                    submap.T_world_submap * stored.T_submap_sonar);
         }
     }
-    const auto ranges = [&](size_t k) {
-        const std::vector<std::uint16_t>& stored = order[k].first->range;
-        std::vector<float> range(stored.size());
-        for (size_t i = 0; i < range.size(); ++i) {
-            range[i] = static_cast<float>(stored[i] * m.sensor.range_scale_m);
-        }
-        return range;
-    };
-    if (order.empty()) return Status::Ok();
-    m.Run([&] {
-        ScanStats stats, next_stats;
-        m.PrepareRanges(ranges(0), order[0].second, &m.prepared, &stats);
-        for (size_t k = 0; k < order.size(); ++k) {
-            const bool last = k + 1 == order.size();
-            next_stats = ScanStats{};
-            const auto fuse = [&] { m.FusePrepared(m.prepared, order[k].second, &stats); };
-            const auto prepare_next = [&] {
-                m.PrepareRanges(ranges(k + 1), order[k + 1].second, &m.prepared_next, &next_stats);
-            };
-            if (last) {
-                fuse();
-            } else if (m.RefreshDue()) {
-                fuse();
-                prepare_next();
-            } else {
-                tbb::parallel_invoke(fuse, prepare_next);
-            }
-            m.Fused(stats);
-            std::swap(m.prepared, m.prepared_next);
-            std::swap(stats, next_stats);
-        }
-    });
     return Status::Ok();
 }
 

@@ -322,10 +322,10 @@ TEST(SonarVolume, StoredScansAreFusedByRebuildAsIntegrated) {
     EXPECT_NE(refused.message().find("without keeping scans"), std::string::npos);
 }
 
-// Rebuild() validates and prepares each scan beside the fusion of the one before it, except
-// after a scan that refreshes the validation map: it must give exactly the map and the ghost
-// count that fusing the scans one by one gives. A ghost in the scan right after a refresh is
-// caught only if that scan is validated against the refreshed map.
+// Rebuild() re-fuses the stored scans from empty grids: it must give exactly the map and the
+// ghost count that fusing the scans one by one gave, with the validation map refreshed every
+// other scan and ghosts in the scans right after a refresh and between refreshes (a ghost is
+// caught only if its scan is validated against the map as refreshed so far).
 TEST(SonarVolume, RebuildGivesTheMapAndGhostsOfFusingScanByScan) {
     const SensorModel sensor = SensorModel::Sonar3D15Navigation();
     const Raycaster truth = MakeRaycaster(testing::WallMesh(5.0, 8.0));
